@@ -1,0 +1,433 @@
+"""Physical parameters of the two-DOF drill-string model, as frozen dataclasses (SI units).
+
+Every number of the paper's Table 1 is a default here; every quantity the paper leaves out
+is a named field with a documented default and its source (see ``docs/model.md``).
+Derived quantities (Eq. 2 and the stiffness, inertia and damping formulas of docs/model.md
+Section 3) come from :meth:`ModelParams.derived`.
+
+All constructors validate their input and raise ``ValueError`` naming the parameter and
+its valid range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+from .pipes import DEFAULT_PIPE, INCH_M, pipe_spec
+
+__all__ = [
+    "RockBitParams",
+    "StringParams",
+    "MudParams",
+    "TopDriveParams",
+    "ModelParams",
+    "OperatingPoint",
+    "DerivedQuantities",
+    "GRAVITY_M_S2",
+]
+
+GRAVITY_M_S2 = 9.81
+"""Standard gravity, m/s^2 (appears only in documentation of Eq. 1; see docs/model.md)."""
+
+
+def check_range(
+    name: str,
+    value: Any,
+    lo: float,
+    hi: float,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> float:
+    """Return ``float(value)`` if it lies in the range, else raise a ``ValueError``.
+
+    The message names the parameter and its valid range, e.g.
+    ``length_m must be in (0, 20000] m, got -5.0``.
+    """
+    left = "(" if lo_open else "["
+    right = ")" if hi_open else "]"
+    rng = f"{left}{lo:g}, {hi:g}{right}{(' ' + unit) if unit else ''}"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number in {rng}, got {value!r}") from None
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a real number in {rng}, got {value!r}")
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite and in {rng}, got {v!r}")
+    below = v <= lo if lo_open else v < lo
+    above = v >= hi if hi_open else v > hi
+    if below or above:
+        raise ValueError(f"{name} must be in {rng}, got {v!r}")
+    return v
+
+
+def check_int(name: str, value: Any, lo: int, hi: int) -> int:
+    """Return ``value`` as an int if it is an integer in ``[lo, hi]``, else raise ``ValueError``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    if float(value) != int(value) or not lo <= int(value) <= hi:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class RockBitParams:
+    """Rock and drag-bit parameters (Table 1, Eq. 4 and Eq. 10, RGD cutting law).
+
+    Attributes:
+        rock_stiffness_n_m: k_R, rock contact stiffness, N/m (Table 1).
+        rock_damping_n_s_m: c_R, viscous damping of the bit-rock contact, N s/m. Not in the
+            paper; calibrated (docs/model.md Section 8): with Table 1's c_d alone the axial
+            mode has ~0.1 % damping and the contact chatters without bound.
+        profile_amplitude_m: s0, amplitude of the bottom-hole profile, m (Table 1).
+        profile_lobes: n_bit, lobes of the bottom-hole profile per revolution (Table 1).
+        bit_radius_m: a, bit radius, m (Table 1).
+        specific_energy_pa: epsilon, intrinsic specific energy of the rock, Pa (Table 1).
+        friction_mu: mu, bit-rock friction coefficient (Table 1).
+        bit_gamma: gamma, bit geometry parameter (Table 1).
+        blades: n, number of blades (cutting edges) of the drag bit. Not in the paper;
+            default 4 from the RGD reference code (model notes Section 4).
+        cutting_force_ratio: zeta, ratio of axial to tangential cutting force (RGD).
+            Not in the paper; default 0.6 from the RGD reference code.
+        wear_flat_share: beta, share of the bit load carried by the wear flats (the
+            mobilised contact force w_f = beta * F). Not in the paper; see docs/model.md.
+        wear_flat_force_max_n: upper bound of the mobilised contact force, a*l*sigma, N
+            (RGD: a = 0.108 m, l = 11 mm, sigma = 60 MPa gives about 71 kN).
+        static_torque_factor: ratio of the torque that a stuck bit can hold to the
+            torque of Eq. 10 at the same depth of cut and contact force (>= 1). 1 is Eq. 10
+            read as a set-valued law at zero speed; the default 1.8 is calibrated against
+            the paper's 0.078 Hz at 6000 m (docs/model.md Section 8).
+        bit_torque_enabled: False switches the torque on bit (Eq. 10) off, leaving a free
+            torsional pendulum; for verification against analytic frequencies only.
+    """
+
+    rock_stiffness_n_m: float = 2.5e7
+    rock_damping_n_s_m: float = 2.0e6
+    profile_amplitude_m: float = 0.001
+    profile_lobes: int = 4
+    bit_radius_m: float = 0.108
+    specific_energy_pa: float = 60e6
+    friction_mu: float = 0.6
+    bit_gamma: float = 1.0
+    blades: int = 4
+    cutting_force_ratio: float = 0.6
+    wear_flat_share: float = 0.3
+    wear_flat_force_max_n: float = 0.108 * 0.011 * 60e6
+    static_torque_factor: float = 1.8
+    bit_torque_enabled: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.bit_torque_enabled, bool):
+            raise ValueError(f"bit_torque_enabled must be True or False, got {self.bit_torque_enabled!r}")
+        check_range("rock_stiffness_n_m", self.rock_stiffness_n_m, 0, 1e12, lo_open=True, unit="N/m")
+        check_range("rock_damping_n_s_m", self.rock_damping_n_s_m, 0, 1e9, unit="N s/m")
+        check_range("profile_amplitude_m", self.profile_amplitude_m, 0, 0.05, unit="m")
+        check_int("profile_lobes", self.profile_lobes, 0, 20)
+        check_range("bit_radius_m", self.bit_radius_m, 0.01, 1.0, unit="m")
+        check_range("specific_energy_pa", self.specific_energy_pa, 1e6, 1e10, unit="Pa")
+        check_range("friction_mu", self.friction_mu, 0, 3)
+        check_range("bit_gamma", self.bit_gamma, 0, 5, lo_open=True)
+        check_int("blades", self.blades, 1, 20)
+        check_range("cutting_force_ratio", self.cutting_force_ratio, 0.05, 5)
+        check_range("wear_flat_share", self.wear_flat_share, 0, 1, hi_open=True)
+        check_range("wear_flat_force_max_n", self.wear_flat_force_max_n, 0, 1e7, unit="N")
+        check_range("static_torque_factor", self.static_torque_factor, 1, 5)
+
+
+@dataclass(frozen=True)
+class StringParams:
+    """Drill-string geometry and material (Table 1, Table 8, Eq. 2).
+
+    ``length_m`` is the paper's l_d, the drill-pipe length; the bottom-hole assembly
+    (collars, ``bha_length_m``) hangs below it. Pipe diameters come from Table 8 by
+    ``pipe`` name unless ``pipe_outside_diameter_m`` / ``pipe_inside_diameter_m`` are given.
+
+    Attributes:
+        length_m: l_d, drill-pipe length, m (the paper's studies: 1000-7000 m).
+        pipe: Table 8 model name (default ``"5 b"``, the paper's 5 in / 4 in pipe).
+        pipe_outside_diameter_m: override of the Table 8 outside diameter, m.
+        pipe_inside_diameter_m: override of the Table 8 inside diameter, m.
+        collar_outside_diameter_m: d_co, drill-collar outside diameter, m (Table 1: 9 in).
+        collar_inside_diameter_m: d_ci, drill-collar inside diameter, m (Table 1: 3 in).
+        bha_length_m: length of the collar section, m, for the torsional inertia and the
+            mud drag. Not in the paper; default 200 m (model notes Section 5).
+        effective_collar_length_m: length of collar whose mass and added fluid mass are
+            Eq. 2's m and m_f, m. Not in the paper; default one 30 ft collar joint,
+            calibrated against Figs. 13 and 16 (docs/model.md Section 3).
+        hole_diameter_m: borehole diameter used for the annular mud drag only, m. Not in
+            the paper; 12 1/4 in, the usual hole for 9 in collars (the paper's bit radius
+            a = 0.108 m would not pass 9 in collars; see docs/model.md).
+        steel_density_kg_m3: rho, Table 1.
+        youngs_modulus_pa: E, Table 1.
+        shear_modulus_pa: G, Table 1.
+        mass_fraction_alpha: alpha of Eq. 2 (Table 1: 1/3).
+        axial_damping_n_s_m: c_d, axial damping (Table 1: 4000; the paper writes N m s,
+            the unit of Eq. 6 is N s/m).
+        yield_strength_pa: pipe yield strength for the torsional limit (API S-135).
+    """
+
+    length_m: float = 4000.0
+    pipe: str = DEFAULT_PIPE
+    pipe_outside_diameter_m: float | None = None
+    pipe_inside_diameter_m: float | None = None
+    collar_outside_diameter_m: float = 9 * INCH_M
+    collar_inside_diameter_m: float = 3 * INCH_M
+    bha_length_m: float = 200.0
+    effective_collar_length_m: float = 30 * 12 * INCH_M
+    hole_diameter_m: float = 12.25 * INCH_M
+    steel_density_kg_m3: float = 7850.0
+    youngs_modulus_pa: float = 210e9
+    shear_modulus_pa: float = 76.9e9
+    mass_fraction_alpha: float = 1.0 / 3.0
+    axial_damping_n_s_m: float = 4000.0
+    yield_strength_pa: float = 931e6
+
+    def __post_init__(self) -> None:
+        check_range("length_m", self.length_m, 0, 20000, lo_open=True, unit="m")
+        spec = pipe_spec(self.pipe)
+        do = spec.outside_diameter_m if self.pipe_outside_diameter_m is None else self.pipe_outside_diameter_m
+        di = spec.inside_diameter_m if self.pipe_inside_diameter_m is None else self.pipe_inside_diameter_m
+        check_range("pipe_outside_diameter_m", do, 0.02, 0.5, unit="m")
+        check_range("pipe_inside_diameter_m", di, 0, 0.5, unit="m")
+        if di >= do:
+            raise ValueError(
+                f"pipe_inside_diameter_m must be in [0, pipe_outside_diameter_m = {do:g}) m, got {di:g}"
+            )
+        check_range("collar_outside_diameter_m", self.collar_outside_diameter_m, 0.02, 1.0, unit="m")
+        check_range("collar_inside_diameter_m", self.collar_inside_diameter_m, 0, 1.0, unit="m")
+        if self.collar_inside_diameter_m >= self.collar_outside_diameter_m:
+            raise ValueError(
+                "collar_inside_diameter_m must be in [0, collar_outside_diameter_m = "
+                f"{self.collar_outside_diameter_m:g}) m, got {self.collar_inside_diameter_m:g}"
+            )
+        check_range("bha_length_m", self.bha_length_m, 0, 2000, lo_open=True, unit="m")
+        check_range("effective_collar_length_m", self.effective_collar_length_m, 0, 2000, unit="m")
+        check_range("hole_diameter_m", self.hole_diameter_m, 0.05, 2.0, unit="m")
+        widest = max(do, self.collar_outside_diameter_m)
+        if self.hole_diameter_m <= widest:
+            raise ValueError(
+                f"hole_diameter_m must be in ({widest:g}, 2] m (wider than pipe and collars), "
+                f"got {self.hole_diameter_m:g}"
+            )
+        check_range("steel_density_kg_m3", self.steel_density_kg_m3, 1000, 30000, unit="kg/m^3")
+        check_range("youngs_modulus_pa", self.youngs_modulus_pa, 1e9, 1e13, unit="Pa")
+        check_range("shear_modulus_pa", self.shear_modulus_pa, 1e9, 1e13, unit="Pa")
+        check_range("mass_fraction_alpha", self.mass_fraction_alpha, 0, 1, lo_open=True)
+        check_range("axial_damping_n_s_m", self.axial_damping_n_s_m, 0, 1e9, unit="N s/m")
+        check_range("yield_strength_pa", self.yield_strength_pa, 1e6, 1e11, unit="Pa")
+
+    @property
+    def pipe_od_m(self) -> float:
+        """Pipe outside diameter actually used, m."""
+        if self.pipe_outside_diameter_m is not None:
+            return float(self.pipe_outside_diameter_m)
+        return pipe_spec(self.pipe).outside_diameter_m
+
+    @property
+    def pipe_id_m(self) -> float:
+        """Pipe inside diameter actually used, m."""
+        if self.pipe_inside_diameter_m is not None:
+            return float(self.pipe_inside_diameter_m)
+        return pipe_spec(self.pipe).inside_diameter_m
+
+
+@dataclass(frozen=True)
+class MudParams:
+    """Drilling mud (Table 1).
+
+    Attributes:
+        viscosity_pa_s: mu_mud, dynamic viscosity, Pa s.
+        density_kg_m3: rho_mud, kg/m^3.
+        added_mass_coefficient: C_A, added-mass coefficient of the collars.
+    """
+
+    viscosity_pa_s: float = 0.2
+    density_kg_m3: float = 1498.0
+    added_mass_coefficient: float = 1.7
+
+    def __post_init__(self) -> None:
+        check_range("viscosity_pa_s", self.viscosity_pa_s, 0, 100, unit="Pa s")
+        check_range("density_kg_m3", self.density_kg_m3, 0, 5000, unit="kg/m^3")
+        check_range("added_mass_coefficient", self.added_mass_coefficient, 0, 10)
+
+
+@dataclass(frozen=True)
+class TopDriveParams:
+    """Surface boundary of the torsional DOF and the axial feed (docs/model.md Section 6).
+
+    ``mode="ideal"`` is the paper's rotary table: an ideal speed source whose speed moves
+    to the setpoint at most at ``max_acceleration_rad_s2``. ``mode="pi"`` is a top drive
+    of inertia ``inertia_kg_m2`` under a PI speed loop (soft-speed when the proportional
+    gain is near the string's torsional impedance), torque limited to ``max_torque_n_m``.
+
+    Attributes:
+        mode: ``"ideal"`` or ``"pi"``.
+        max_acceleration_rad_s2: speed-setpoint rate limit, rad/s^2 (inf: none).
+        wob_rate_n_s: WOB-setpoint rate limit, N/s (inf: none).
+        inertia_kg_m2: top-drive inertia (mode "pi"), kg m^2.
+        kp_n_m_s: proportional gain of the speed loop, N m s/rad.
+        ki_n_m: integral gain of the speed loop, N m/rad.
+        max_torque_n_m: motor torque limit (mode "pi"), N m.
+    """
+
+    mode: str = "ideal"
+    max_acceleration_rad_s2: float = math.inf
+    wob_rate_n_s: float = math.inf
+    inertia_kg_m2: float = 2000.0
+    kp_n_m_s: float = 370.0
+    ki_n_m: float = 100.0
+    max_torque_n_m: float = 60000.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("ideal", "pi"):
+            raise ValueError(f"mode must be one of ['ideal', 'pi'], got {self.mode!r}")
+        for name in ("max_acceleration_rad_s2", "wob_rate_n_s"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or v != v or v <= 0:
+                raise ValueError(f"{name} must be in (0, inf], got {v!r}")
+        check_range("inertia_kg_m2", self.inertia_kg_m2, 0, 1e6, lo_open=True, unit="kg m^2")
+        check_range("kp_n_m_s", self.kp_n_m_s, 0, 1e7, unit="N m s/rad")
+        check_range("ki_n_m", self.ki_n_m, 0, 1e7, unit="N m/rad")
+        check_range("max_torque_n_m", self.max_torque_n_m, 0, 1e7, lo_open=True, unit="N m")
+
+
+
+@dataclass(frozen=True)
+class DerivedQuantities:
+    """Lumped quantities computed from geometry (docs/model.md Section 3). SI units."""
+
+    pipe_area_m2: float
+    pipe_polar_moment_m4: float
+    collar_area_m2: float
+    collar_polar_moment_m4: float
+    collar_mass_kg: float
+    added_fluid_mass_kg: float
+    axial_mass_kg: float
+    axial_stiffness_n_m: float
+    torsional_stiffness_n_m_rad: float
+    torsional_inertia_kg_m2: float
+    torsional_damping_n_m_s_rad: float
+    cutting_stiffness_n_m: float
+    series_ratio_kappa: float
+    torsional_yield_n_m: float
+    torsional_impedance_n_m_s_rad: float
+
+    @property
+    def torsional_frequency_hz(self) -> float:
+        """Undamped torsional natural frequency sqrt(k_tor/I_tor)/(2 pi), Hz."""
+        return math.sqrt(self.torsional_stiffness_n_m_rad / self.torsional_inertia_kg_m2) / (2 * math.pi)
+
+
+def _annulus_drag_per_length(viscosity: float, r_in: float, r_out: float) -> float:
+    """Couette drag of a cylinder of radius r_in turning in a hole of radius r_out.
+
+    Torque per unit length per unit angular speed, N m s/rad per m:
+    4 pi mu r_in^2 r_out^2 / (r_out^2 - r_in^2).
+    """
+    return 4.0 * math.pi * viscosity * r_in**2 * r_out**2 / (r_out**2 - r_in**2)
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """All physical parameters of one scenario (everything but the operating point)."""
+
+    rock: RockBitParams = field(default_factory=RockBitParams)
+    string: StringParams = field(default_factory=StringParams)
+    mud: MudParams = field(default_factory=MudParams)
+    top_drive: TopDriveParams = field(default_factory=TopDriveParams)
+
+    def __post_init__(self) -> None:
+        for name, cls in (
+            ("rock", RockBitParams),
+            ("string", StringParams),
+            ("mud", MudParams),
+            ("top_drive", TopDriveParams),
+        ):
+            if not isinstance(getattr(self, name), cls):
+                raise ValueError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}")
+
+    @classmethod
+    def paper(cls, length_m: float = 4000.0, pipe: str = DEFAULT_PIPE, **string_kw: Any) -> "ModelParams":
+        """The paper's Table 1 parameters with a given pipe length and Table 8 pipe."""
+        return cls(string=StringParams(length_m=length_m, pipe=pipe, **string_kw))
+
+    def with_(self, **changes: Any) -> "ModelParams":
+        """Copy with fields of the sub-dataclasses replaced, by field name.
+
+        ``p.with_(length_m=6000, blades=3)`` changes ``string.length_m`` and ``rock.blades``.
+        Unknown names raise ``ValueError``.
+        """
+        groups = {"rock": {}, "string": {}, "mud": {}, "top_drive": {}}
+        owners = {f.name: g for g in groups for f in fields(getattr(self, g))}
+        for k, v in changes.items():
+            if k not in owners:
+                raise ValueError(f"unknown model parameter {k!r}; valid names: {sorted(owners)}")
+            groups[owners[k]][k] = v
+        return ModelParams(**{g: replace(getattr(self, g), **kw) if kw else getattr(self, g) for g, kw in groups.items()})
+
+    def derived(self) -> DerivedQuantities:
+        """Lumped stiffness, mass, inertia and damping from geometry (docs/model.md Section 3)."""
+        s, r, m = self.string, self.rock, self.mud
+        do, di = s.pipe_od_m, s.pipe_id_m
+        dco, dci = s.collar_outside_diameter_m, s.collar_inside_diameter_m
+        ap = math.pi / 4 * (do**2 - di**2)
+        jp = math.pi / 32 * (do**4 - di**4)
+        ac = math.pi / 4 * (dco**2 - dci**2)
+        jc = math.pi / 32 * (dco**4 - dci**4)
+        rho = s.steel_density_kg_m3
+        lc = s.effective_collar_length_m
+        collar_mass = rho * ac * lc
+        # Added fluid mass of the collars: C_A times the mass of mud they displace.
+        fluid_mass = m.added_mass_coefficient * m.density_kg_m3 * math.pi / 4 * dco**2 * lc
+        # Eq. 2, literally: the distributed term uses the collar diameters and l_d.
+        axial_mass = 2 * (collar_mass + fluid_mass) + rho * math.pi * s.mass_fraction_alpha * (dco**2 - dci**2) * s.length_m / 4
+        kd = s.youngs_modulus_pa * ap / s.length_m
+        ktor = s.shear_modulus_pa * jp / s.length_m
+        itor = rho * jc * s.bha_length_m + rho * jp * s.length_m / 3
+        rh = s.hole_diameter_m / 2
+        ctor = (
+            _annulus_drag_per_length(m.viscosity_pa_s, dco / 2, rh) * s.bha_length_m
+            + _annulus_drag_per_length(m.viscosity_pa_s, do / 2, rh) * s.length_m / 3
+        )
+        kc = r.blades * r.cutting_force_ratio * r.specific_energy_pa * r.bit_radius_m
+        kappa = (1 - r.wear_flat_share) * r.rock_stiffness_n_m / kc
+        ty = 0.577 * s.yield_strength_pa * jp / (do / 2)
+        z = jp * math.sqrt(s.shear_modulus_pa * rho)
+        return DerivedQuantities(
+            pipe_area_m2=ap,
+            pipe_polar_moment_m4=jp,
+            collar_area_m2=ac,
+            collar_polar_moment_m4=jc,
+            collar_mass_kg=collar_mass,
+            added_fluid_mass_kg=fluid_mass,
+            axial_mass_kg=axial_mass,
+            axial_stiffness_n_m=kd,
+            torsional_stiffness_n_m_rad=ktor,
+            torsional_inertia_kg_m2=itor,
+            torsional_damping_n_m_s_rad=ctor,
+            cutting_stiffness_n_m=kc,
+            series_ratio_kappa=kappa,
+            torsional_yield_n_m=ty,
+            torsional_impedance_n_m_s_rad=z,
+        )
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Driller's setpoints.
+
+    Attributes:
+        wob_n: F0, weight on bit, N (the paper's studies: 10-70 kN).
+        table_speed_rad_s: rotary-table (top-drive) speed, rad/s (paper: 2 pi/3 - 7 pi/3).
+    """
+
+    wob_n: float = 40000.0
+    table_speed_rad_s: float = math.pi / 3
+
+    def __post_init__(self) -> None:
+        check_range("wob_n", self.wob_n, 0, 1e6, lo_open=True, unit="N")
+        check_range("table_speed_rad_s", self.table_speed_rad_s, 0, 50, unit="rad/s")

@@ -1,0 +1,374 @@
+"""Python front end of the compiled integrator: packing, seeding, chunked and batched runs.
+
+* :class:`BatchSimulator` holds the state and history of N independent scenarios and
+  advances them in chunks with new setpoints (what the Gymnasium envs call every step).
+* :func:`simulate` runs one scenario for a duration and returns a :class:`Trajectory`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from . import kernel as K
+from .params import ModelParams, OperatingPoint, check_range
+
+__all__ = [
+    "DEFAULT_DT_S",
+    "HISTORY_SAMPLES_PER_BLADE",
+    "SimulationError",
+    "Trajectory",
+    "BatchSimulator",
+    "simulate",
+    "pack_params",
+    "steady_state",
+]
+
+DEFAULT_DT_S = 1e-3
+"""Default fixed step, s (the step that passes the convergence tests; docs/model.md Sec. 7)."""
+
+HISTORY_SAMPLES_PER_BLADE = 256
+"""History grid: samples of the cut surface per blade pass (2 pi / n rad)."""
+
+
+class SimulationError(RuntimeError):
+    """The integration blew up (non-finite state or runaway); no NaN is ever returned."""
+
+
+_ERRORS = {1: "the state became non-finite", 2: "runaway: |bit speed| > 1000 rad/s or |x| > 10 m"}
+
+
+def pack_params(params: ModelParams) -> np.ndarray:
+    """Pack a :class:`ModelParams` into the kernel's float64 parameter vector."""
+    if not isinstance(params, ModelParams):
+        raise ValueError(f"params must be a ModelParams, got {type(params).__name__}")
+    r, td = params.rock, params.top_drive
+    dq = params.derived()
+    p = np.zeros(K.N_PARAMS)
+    p[K.P_KR] = r.rock_stiffness_n_m
+    p[K.P_CR] = r.rock_damping_n_s_m
+    p[K.P_S0] = r.profile_amplitude_m
+    p[K.P_NBIT] = r.profile_lobes
+    p[K.P_A] = r.bit_radius_m
+    p[K.P_EPS] = r.specific_energy_pa
+    p[K.P_MU] = r.friction_mu
+    p[K.P_GAMMA] = r.bit_gamma
+    p[K.P_NBL] = r.blades
+    p[K.P_KC] = dq.cutting_stiffness_n_m
+    p[K.P_BETA] = r.wear_flat_share
+    p[K.P_WFMAX] = r.wear_flat_force_max_n
+    p[K.P_STATIC] = r.static_torque_factor
+    p[K.P_MA] = dq.axial_mass_kg
+    p[K.P_CD] = params.string.axial_damping_n_s_m
+    p[K.P_KD] = dq.axial_stiffness_n_m
+    p[K.P_KTOR] = dq.torsional_stiffness_n_m_rad
+    p[K.P_ITOR] = dq.torsional_inertia_kg_m2
+    p[K.P_CTOR] = dq.torsional_damping_n_m_s_rad
+    p[K.P_TDMODE] = 0.0 if td.mode == "ideal" else 1.0
+    p[K.P_TDACC] = td.max_acceleration_rad_s2
+    p[K.P_WOBRATE] = td.wob_rate_n_s
+    p[K.P_TDJ] = td.inertia_kg_m2
+    p[K.P_TDKP] = td.kp_n_m_s
+    p[K.P_TDKI] = td.ki_n_m
+    p[K.P_TDTMAX] = td.max_torque_n_m
+    p[K.P_DPHI] = 2.0 * math.pi / r.blades / HISTORY_SAMPLES_PER_BLADE
+    p[K.P_TORQUE_ON] = 1.0 if r.bit_torque_enabled else 0.0
+    return p
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """Steady drilling at an operating point (docs/model.md Section 5), SI units."""
+
+    depth_of_cut_m: float  # per revolution
+    chip_m: float  # per blade pass, u0 = d0 / n
+    rop_m_s: float
+    bit_force_n: float
+    contact_force_n: float
+    torque_on_bit_n_m: float
+    twist_rad: float
+    delay_s: float
+
+
+def steady_state(params: ModelParams, op: OperatingPoint) -> SteadyState:
+    """Steady drilling: bit speed = table speed, bit force = WOB (docs/model.md Sec. 5)."""
+    r = params.rock
+    dq = params.derived()
+    f0 = op.wob_n
+    wf = min(r.wear_flat_share * f0, r.wear_flat_force_max_n)
+    u0 = (f0 - wf) / dq.cutting_stiffness_n_m
+    d0 = r.blades * u0
+    om = op.table_speed_rad_s
+    a = r.bit_radius_m
+    tb = 0.5 * a * a * r.specific_energy_pa * d0 + 0.5 * r.friction_mu * r.bit_gamma * a * wf
+    if not r.bit_torque_enabled:
+        tb = 0.0
+    twist = (tb + dq.torsional_damping_n_m_s_rad * om) / dq.torsional_stiffness_n_m_rad
+    return SteadyState(
+        depth_of_cut_m=d0,
+        chip_m=u0,
+        rop_m_s=om * d0 / (2 * math.pi),
+        bit_force_n=f0,
+        contact_force_n=wf,
+        torque_on_bit_n_m=tb,
+        twist_rad=twist,
+        delay_s=2 * math.pi / (r.blades * om) if om > 0 else math.inf,
+    )
+
+
+_START_MODES = ("rest", "steady")
+_PERTURB_KEYS = ("twist_rad", "x_m", "bit_speed_rad_s", "axial_velocity_m_s")
+
+
+class BatchSimulator:
+    """State, history and parameters of a batch of independent scenarios.
+
+    Args:
+        params: one :class:`ModelParams` per scenario.
+        ops: one :class:`OperatingPoint` per scenario (initial setpoints).
+        dt_s: fixed integration step, s.
+        start: ``"rest"`` (the paper's start: bit at rest on the rock under the static WOB,
+            string untwisted, table starting at speed) or ``"steady"`` (steady drilling).
+        perturb: optional offsets applied after seeding, keys ``twist_rad`` (table minus bit
+            angle), ``x_m`` (axial), ``bit_speed_rad_s``, ``axial_velocity_m_s``.
+    """
+
+    def __init__(
+        self,
+        params: Sequence[ModelParams],
+        ops: Sequence[OperatingPoint],
+        dt_s: float = DEFAULT_DT_S,
+        start: str = "rest",
+        perturb: Mapping[str, float] | None = None,
+    ) -> None:
+        if len(params) != len(ops) or len(params) == 0:
+            raise ValueError(f"params and ops must be non-empty and of equal length, got {len(params)} and {len(ops)}")
+        self.dt_s = check_range("dt_s", dt_s, 1e-6, 0.01, unit="s")
+        if start not in _START_MODES:
+            raise ValueError(f"start must be one of {list(_START_MODES)}, got {start!r}")
+        perturb = dict(perturb or {})
+        for k, v in perturb.items():
+            if k not in _PERTURB_KEYS:
+                raise ValueError(f"perturb: unknown key {k!r}; valid keys: {list(_PERTURB_KEYS)}")
+            check_range(f"perturb[{k!r}]", v, -1e3, 1e3)
+        n = len(params)
+        self.params = list(params)
+        self.p = np.stack([pack_params(pp) for pp in params])
+        nb = HISTORY_SAMPLES_PER_BLADE + K.HIST_PAD
+        self.state = np.zeros((n, K.N_STATE))
+        self.hist = np.zeros((n, nb, K.N_H))
+        self.setpoints = np.zeros((n, 2))
+        self.stats = np.zeros((n, K.N_STATS))
+        for b, (pp, op) in enumerate(zip(params, ops)):
+            if not isinstance(op, OperatingPoint):
+                raise ValueError(f"ops[{b}] must be an OperatingPoint, got {type(op).__name__}")
+            self._seed(b, pp, op, start, perturb)
+        K.reset_stats(self.stats)
+
+    def _seed(self, b: int, pp: ModelParams, op: OperatingPoint, start: str, perturb: Mapping[str, float]) -> None:
+        """Seed state and history of scenario b with steady drilling at ``op``."""
+        ss = steady_state(pp, op)
+        st = self.state[b]
+        p = self.p[b]
+        dphi = p[K.P_DPHI]
+        om = op.table_speed_rad_s
+        om_hist = om if om > 0 else 0.1
+        # history: steady drilling before t = 0, cut surface S(theta) = d0 theta / (2 pi)
+        nb = self.hist.shape[1]
+        x0 = op.wob_n / pp.rock.rock_stiffness_n_m
+        for k in range(-(nb - 1), 1):
+            theta = k * dphi
+            self.hist[b, k % nb, K.H_Y] = ss.depth_of_cut_m * theta / (2 * math.pi)
+            self.hist[b, k % nb, K.H_T] = theta / om_hist
+        st[K.S_X] = x0
+        st[K.S_Y] = 0.0
+        st[K.S_D] = ss.depth_of_cut_m
+        st[K.S_KLAST] = 0.0
+        st[K.S_WOBSET] = op.wob_n
+        st[K.S_OMSET] = om
+        st[K.S_OMRT] = om
+        st[K.S_DIR] = 1.0
+        st[K.S_F] = op.wob_n
+        st[K.S_TN] = 2 * math.pi / (pp.rock.blades * om_hist)
+        if start == "steady" and om > 0:
+            st[K.S_OM] = om
+            st[K.S_PHIRT] = ss.twist_rad
+            st[K.S_STUCK] = 0.0
+            st[K.S_TB] = ss.torque_on_bit_n_m
+        else:
+            st[K.S_STUCK] = 1.0
+        if pp.top_drive.mode == "pi" and pp.top_drive.ki_n_m > 0:
+            t_str = pp.derived().torsional_stiffness_n_m_rad * (st[K.S_PHIRT] - st[K.S_PHI])
+            st[K.S_INT] = t_str / pp.top_drive.ki_n_m
+        st[K.S_PHIRT] += perturb.get("twist_rad", 0.0)
+        st[K.S_X] += perturb.get("x_m", 0.0)
+        st[K.S_V] += perturb.get("axial_velocity_m_s", 0.0)
+        if perturb.get("bit_speed_rad_s", 0.0) != 0.0:
+            st[K.S_OM] += perturb["bit_speed_rad_s"]
+            st[K.S_STUCK] = 0.0
+        self.setpoints[b] = (om, op.wob_n)
+
+    @property
+    def n(self) -> int:
+        """Number of scenarios."""
+        return self.p.shape[0]
+
+    def set_setpoints(self, table_speed_rad_s: np.ndarray, wob_n: np.ndarray) -> None:
+        """Set the setpoints (held until changed) for every scenario, rad/s and N."""
+        sp = np.empty((self.n, 2))
+        sp[:, 0] = table_speed_rad_s
+        sp[:, 1] = wob_n
+        if not np.all(np.isfinite(sp)):
+            raise ValueError("setpoints must be finite")
+        self.setpoints[:] = sp
+
+    def advance(self, n_steps: int, rec_every: int = 0, reset_stats: bool = True, raise_on_error: bool = True) -> np.ndarray | None:
+        """Advance every scenario by ``n_steps`` steps; return records if ``rec_every`` > 0.
+
+        Records have shape (batch, n_steps // rec_every, N_REC) (fields ``kernel.R_*``).
+        Interval statistics of the call are in ``self.stats`` (fields ``kernel.ST_*``).
+        Raises :class:`SimulationError` if a scenario blew up (unless ``raise_on_error``
+        is False; then check :meth:`errors`).
+        """
+        n_steps = int(n_steps)
+        if n_steps < 0:
+            raise ValueError(f"n_steps must be >= 0, got {n_steps}")
+        if reset_stats:
+            K.reset_stats(self.stats)
+        n_rec = n_steps // rec_every if rec_every > 0 else 0
+        rec = np.zeros((self.n, max(n_rec, 1) if rec_every > 0 else 1, K.N_REC))
+        K.advance_batch(self.p, self.state, self.hist, self.setpoints, n_steps, self.dt_s, self.stats, rec, int(rec_every))
+        if raise_on_error:
+            self.check()
+        return rec[:, :n_rec] if rec_every > 0 else None
+
+    def errors(self) -> np.ndarray:
+        """Error code per scenario (0: none)."""
+        return self.state[:, K.S_ERR].astype(int)
+
+    def check(self) -> None:
+        """Raise :class:`SimulationError` if any scenario blew up."""
+        err = self.errors()
+        if np.any(err):
+            b = int(np.flatnonzero(err)[0])
+            raise SimulationError(
+                f"scenario {b}: {_ERRORS.get(int(err[b]), 'unknown error')} at t = {self.state[b, K.S_T]:.4f} s "
+                f"(dt_s = {self.dt_s:g}); try a smaller step"
+            )
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Time series of one run, SI units, sampled every ``sample_dt_s`` seconds.
+
+    Attributes:
+        t_s: time, s.
+        x_m: axial displacement of the bit relative to the cut surface (the paper's x), m;
+            bounce when x <= -s0.
+        axial_velocity_m_s: x', m/s.
+        phi_rad: bit angle, rad.
+        bit_speed_rad_s: bit angular speed phi', rad/s.
+        table_angle_rad, table_speed_rad_s: rotary table angle (rad) and speed (rad/s).
+        wob_setpoint_n: WOB setpoint F0, N.
+        bit_force_n: dynamic bit-rock force (the dynamic WOB F_d), N.
+        torque_on_bit_n_m: T_bit, N m.
+        depth_of_cut_m: d (per revolution, Eq. 8), m.
+        delay_s: t_n of Eq. 9, s.
+        surface_torque_n_m: string torque at the surface k_tor (phi_rt - phi), N m.
+        stuck: 1 where the bit is stuck.
+        bit_depth_m: absolute bit depth (cut surface + x), m.
+        hole_depth_m: depth of the cut surface under the bit's leading edge, m (monotone).
+        params, op: the inputs of the run.
+        profile_amplitude_m: s0 (the bounce threshold is -s0).
+    """
+
+    t_s: np.ndarray
+    x_m: np.ndarray
+    axial_velocity_m_s: np.ndarray
+    phi_rad: np.ndarray
+    bit_speed_rad_s: np.ndarray
+    table_angle_rad: np.ndarray
+    table_speed_rad_s: np.ndarray
+    wob_setpoint_n: np.ndarray
+    bit_force_n: np.ndarray
+    torque_on_bit_n_m: np.ndarray
+    depth_of_cut_m: np.ndarray
+    delay_s: np.ndarray
+    surface_torque_n_m: np.ndarray
+    stuck: np.ndarray
+    bit_depth_m: np.ndarray
+    hole_depth_m: np.ndarray
+    params: ModelParams
+    op: OperatingPoint
+    dt_s: float
+    sample_dt_s: float
+
+    @property
+    def profile_amplitude_m(self) -> float:
+        """s0, m."""
+        return self.params.rock.profile_amplitude_m
+
+    @classmethod
+    def from_records(cls, rec: np.ndarray, params: ModelParams, op: OperatingPoint, dt_s: float, sample_dt_s: float) -> "Trajectory":
+        """Build from a kernel record array of shape (n, N_REC)."""
+        return cls(
+            t_s=rec[:, K.R_T].copy(),
+            x_m=rec[:, K.R_X].copy(),
+            axial_velocity_m_s=rec[:, K.R_V].copy(),
+            phi_rad=rec[:, K.R_PHI].copy(),
+            bit_speed_rad_s=rec[:, K.R_OM].copy(),
+            table_angle_rad=rec[:, K.R_PHIRT].copy(),
+            table_speed_rad_s=rec[:, K.R_OMRT].copy(),
+            wob_setpoint_n=rec[:, K.R_WOBSET].copy(),
+            bit_force_n=rec[:, K.R_F].copy(),
+            torque_on_bit_n_m=rec[:, K.R_TB].copy(),
+            depth_of_cut_m=rec[:, K.R_D].copy(),
+            delay_s=rec[:, K.R_TN].copy(),
+            surface_torque_n_m=rec[:, K.R_TS].copy(),
+            stuck=rec[:, K.R_STUCK].copy(),
+            bit_depth_m=rec[:, K.R_DEPTH].copy(),
+            hole_depth_m=rec[:, K.R_SURF].copy(),
+            params=params,
+            op=op,
+            dt_s=dt_s,
+            sample_dt_s=sample_dt_s,
+        )
+
+
+def simulate(
+    params: ModelParams | None = None,
+    op: OperatingPoint | None = None,
+    duration_s: float = 100.0,
+    dt_s: float = DEFAULT_DT_S,
+    sample_dt_s: float = 0.01,
+    start: str = "rest",
+    perturb: Mapping[str, float] | None = None,
+) -> Trajectory:
+    """Run one scenario and return its :class:`Trajectory`.
+
+    Args:
+        params: physical parameters (default: the paper's Table 1 at 4000 m, pipe "5 b").
+        op: operating point, WOB (N) and table speed (rad/s) (default: Table 2).
+        duration_s: simulated time, s, in (0, 1e5].
+        dt_s: fixed integration step, s (default :data:`DEFAULT_DT_S`).
+        sample_dt_s: output sampling interval, s; rounded to a whole number of steps.
+        start: ``"rest"`` (the paper's start) or ``"steady"``; see :class:`BatchSimulator`.
+        perturb: offsets from the start state; see :class:`BatchSimulator`.
+
+    Raises:
+        ValueError: bad input (the message names the parameter and its valid range).
+        SimulationError: the integration blew up.
+    """
+    params = ModelParams() if params is None else params
+    op = OperatingPoint() if op is None else op
+    duration_s = check_range("duration_s", duration_s, 0, 1e5, lo_open=True, unit="s")
+    dt_s = check_range("dt_s", dt_s, 1e-6, 0.01, unit="s")
+    sample_dt_s = check_range("sample_dt_s", sample_dt_s, dt_s, max(duration_s, dt_s), unit="s")
+    sim = BatchSimulator([params], [op], dt_s=dt_s, start=start, perturb=perturb)
+    n_steps = int(round(duration_s / dt_s))
+    every = max(1, int(round(sample_dt_s / dt_s)))
+    rec = sim.advance(n_steps, rec_every=every)
+    return Trajectory.from_records(rec[0], params, op, dt_s, every * dt_s)
