@@ -211,6 +211,36 @@ class BatchSimulator:
             st[K.S_STUCK] = 0.0
         self.setpoints[b] = (om, op.wob_n)
 
+    def reset_scenario(
+        self,
+        b: int,
+        params: ModelParams,
+        op: OperatingPoint,
+        start: str = "rest",
+        perturb: Mapping[str, float] | None = None,
+    ) -> None:
+        """Replace scenario ``b`` by a new one (new parameters, fresh seeded state and history).
+
+        The other scenarios are untouched (vector-env autoreset). Statistics of ``b`` are reset.
+        """
+        if not 0 <= b < self.n:
+            raise ValueError(f"b must be in [0, {self.n - 1}], got {b}")
+        if start not in _START_MODES:
+            raise ValueError(f"start must be one of {list(_START_MODES)}, got {start!r}")
+        if not isinstance(op, OperatingPoint):
+            raise ValueError(f"op must be an OperatingPoint, got {type(op).__name__}")
+        perturb = dict(perturb or {})
+        for k, v in perturb.items():
+            if k not in _PERTURB_KEYS:
+                raise ValueError(f"perturb: unknown key {k!r}; valid keys: {list(_PERTURB_KEYS)}")
+            check_range(f"perturb[{k!r}]", v, -1e3, 1e3)
+        self.params[b] = params
+        self.p[b] = pack_params(params)
+        self.state[b] = 0.0
+        self.hist[b] = 0.0
+        self._seed(b, params, op, start, perturb)
+        K.reset_stats(self.stats[b : b + 1])
+
     @property
     def n(self) -> int:
         """Number of scenarios."""

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Create .venv and install drill_env with its training and dev extras (CPU-only PyTorch).
+# Idempotent: skips the install when pyproject.toml has not changed since the last one.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  "$PY" -m venv .venv
+fi
+stamp=.venv/.drill_env_installed
+want=$(sha256sum pyproject.toml | cut -d' ' -f1)
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  .venv/bin/python -m pip install --quiet --upgrade pip
+  # A plain 'torch' requirement can pull a multi-GB CUDA build; 2.13.0 is the local CPU build.
+  .venv/bin/python -m pip install --quiet "torch==2.13.0"
+  .venv/bin/python -m pip install --quiet -e ".[train,dev]"
+  echo "$want" > "$stamp"
+fi
