@@ -63,7 +63,7 @@ S_INT = 7  # PI speed-loop integral, rad
 S_WOBSET = 8  # WOB setpoint after rate limit, N
 S_OMSET = 9  # table-speed setpoint after rate limit, rad/s
 S_Y = 10  # depth of the cut surface at the bit's leading angle phi_max, m
-S_SPARE = 11  # unused
+S_YSUM = 11  # sum of the cut-surface grid samples over the last blade pass, m
 S_D = 12  # depth of cut per revolution (Eq. 8) at the last step, m
 S_PHIMAX = 13  # largest bit angle reached (edge of uncut rock), rad
 S_STUCK = 14  # 1 while the bit is stuck
@@ -104,8 +104,8 @@ ST_BOUNCE_TIME = 22  # time with x <= -s0, s
 ST_SURF_ENERGY = 23  # integral of string torque * table speed, J
 ST_X_MAX = 24  # largest x, m
 ST_TS_MIN = 25  # smallest string torque, N m
-ST_SURF_START = 26  # cut-surface depth at the start of the call, m
-ST_SURF_END = 27  # cut-surface depth at the end of the call, m
+ST_SURF_START = 26  # hole depth (cut surface averaged over a blade pass) at the start of the call, m
+ST_SURF_END = 27  # hole depth at the end of the call, m
 N_STATS = 28
 
 # ---- record fields ---------------------------------------------------------------------------
@@ -226,6 +226,7 @@ def _write_history(p, st, h, phi0, y0, t0, phi1, y1, t1):
     """Write the grid samples of angle in (phi0, phi1], linear in the accepted step."""
     dphi = p[P_DPHI]
     nb = h.shape[0]
+    m = int(round(2.0 * math.pi / p[P_NBL] / dphi))
     k = int(st[S_KLAST]) + 1
     kend = int(math.floor(phi1 / dphi))
     span = phi1 - phi0
@@ -236,7 +237,13 @@ def _write_history(p, st, h, phi0, y0, t0, phi1, y1, t1):
         elif g > 1.0:
             g = 1.0
         j = k % nb
-        h[j, H_Y] = y0 + g * (y1 - y0)
+        yk = y0 + g * (y1 - y0)
+        # a blade never leaves the rock shallower than the surface it found one pass earlier
+        y_prev_pass = h[(k - m) % nb, H_Y]
+        if yk < y_prev_pass:
+            yk = y_prev_pass
+        st[S_YSUM] += yk - y_prev_pass
+        h[j, H_Y] = yk
         h[j, H_T] = t0 + g * (t1 - t0)
         k += 1
     if kend > st[S_KLAST]:
@@ -255,9 +262,10 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
     k3 = np.empty(N_Y)
     tmp = np.empty(N_Y)
     n_rec = rec.shape[0]
+    m_blade = round(two_pi_n / dphi_grid)
     if stats[ST_TIME] == 0.0:
-        stats[ST_DEPTH_START] = st[S_Y] + st[S_X]
-        stats[ST_SURF_START] = st[S_Y]
+        stats[ST_DEPTH_START] = st[S_YSUM] / m_blade + st[S_X]
+        stats[ST_SURF_START] = st[S_YSUM] / m_blade
     for i in range(n_steps):
         if st[S_ERR] != 0.0:
             break
@@ -339,7 +347,8 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
             if sgn > 0.0 and phi_new >= st[S_PHIMAX]:
                 tb += t_cut
         x_rel = y[0]
-        depth = st[S_Y] + x_rel
+        hole = st[S_YSUM] / m_blade
+        depth = hole + x_rel
         t_at = _hist_at(h, st[S_PHIMAX] - two_pi_n, dphi_grid, H_T)
         st[S_T] = t_new
         st[S_X] = y[0]
@@ -399,7 +408,7 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         stats[ST_WOBSET_INT] += wob * dt
         stats[ST_SURF_ENERGY] += ts * y[5] * dt
         stats[ST_DEPTH_END] = depth
-        stats[ST_SURF_END] = st[S_Y]
+        stats[ST_SURF_END] = hole
         if rec_every > 0 and (i + 1) % rec_every == 0:
             r = (i + 1) // rec_every - 1
             if r < n_rec:
@@ -418,7 +427,7 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
                 rec[r, R_TN] = st[S_TN]
                 rec[r, R_TS] = ts
                 rec[r, R_STUCK] = 1.0 if stuck else 0.0
-                rec[r, R_SURF] = st[S_Y]
+                rec[r, R_SURF] = hole
 
 
 @njit(cache=True, parallel=True)

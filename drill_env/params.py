@@ -351,11 +351,11 @@ class ModelParams:
                 raise ValueError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}")
 
     @classmethod
-    def paper(cls, length_m: float = 4000.0, pipe: str = DEFAULT_PIPE, **string_kw: Any) -> "ModelParams":
+    def paper(cls, length_m: float = 4000.0, pipe: str = DEFAULT_PIPE, **string_kw: Any) -> ModelParams:
         """The paper's Table 1 parameters with a given pipe length and Table 8 pipe."""
         return cls(string=StringParams(length_m=length_m, pipe=pipe, **string_kw))
 
-    def with_(self, **changes: Any) -> "ModelParams":
+    def with_(self, **changes: Any) -> ModelParams:
         """Copy with fields of the sub-dataclasses replaced, by field name.
 
         ``p.with_(length_m=6000, blades=3)`` changes ``string.length_m`` and ``rock.blades``.

@@ -8,8 +8,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -185,6 +185,8 @@ class BatchSimulator:
             self.hist[b, k % nb, K.H_T] = theta / om_hist
         st[K.S_X] = x0
         st[K.S_Y] = 0.0
+        m = HISTORY_SAMPLES_PER_BLADE
+        st[K.S_YSUM] = sum(self.hist[b, k % nb, K.H_Y] for k in range(-m + 1, 1))
         st[K.S_D] = ss.depth_of_cut_m
         st[K.S_KLAST] = 0.0
         st[K.S_WOBSET] = op.wob_n
@@ -309,8 +311,9 @@ class Trajectory:
         delay_s: t_n of Eq. 9, s.
         surface_torque_n_m: string torque at the surface k_tor (phi_rt - phi), N m.
         stuck: 1 where the bit is stuck.
-        bit_depth_m: absolute bit depth (cut surface + x), m.
-        hole_depth_m: depth of the cut surface under the bit's leading edge, m (monotone).
+        bit_depth_m: absolute bit depth (hole depth + x), m.
+        hole_depth_m: depth of the hole bottom (the cut surface averaged over the last blade
+            pass, docs/model.md Eq. M8), m; non-decreasing.
         params, op: the inputs of the run.
         profile_amplitude_m: s0 (the bounce threshold is -s0).
     """
@@ -342,7 +345,7 @@ class Trajectory:
         return self.params.rock.profile_amplitude_m
 
     @classmethod
-    def from_records(cls, rec: np.ndarray, params: ModelParams, op: OperatingPoint, dt_s: float, sample_dt_s: float) -> "Trajectory":
+    def from_records(cls, rec: np.ndarray, params: ModelParams, op: OperatingPoint, dt_s: float, sample_dt_s: float) -> Trajectory:
         """Build from a kernel record array of shape (n, N_REC)."""
         return cls(
             t_s=rec[:, K.R_T].copy(),

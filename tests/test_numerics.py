@@ -1,0 +1,122 @@
+"""Numerics: convergence under step halving, determinism, chunking, batching, blow-up handling."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import drill_env as de
+from drill_env import BatchSimulator, ModelParams, OperatingPoint, SimulationError, simulate
+from drill_env import kernel as K
+
+# The paper's cases (Table 2, Table 3) and the 6000 m case of Table 4.
+STICK_SLIP_CASES = [
+    pytest.param(4000.0, 40e3, math.pi / 3, 300.0, id="table2"),
+    pytest.param(6000.0, 40e3, math.pi, 300.0, id="table4-6000m"),
+    pytest.param(3000.0, 10e3, math.pi / 3, 100.0, id="table6-3000m"),
+]
+BOUNCE_CASES = [
+    pytest.param(4000.0, 10e3, 1.5 * math.pi, 100.0, id="table3"),
+    pytest.param(1000.0, 10e3, 4 * math.pi / 3, 100.0, id="table7-4pi3"),
+    pytest.param(3000.0, 10e3, math.pi / 3, 100.0, id="table6-3000m"),
+]
+
+
+def _run(L, F, W, dur, dt):
+    return de.summarize(simulate(ModelParams.paper(L), OperatingPoint(F, W), duration_s=dur, dt_s=dt))
+
+
+@pytest.mark.parametrize("L,F,W,dur", STICK_SLIP_CASES)
+def test_step_halving_converges_stick_slip(L, F, W, dur):
+    """Default step vs half and a tenth of it: stick-slip frequency and SSI within 1 %."""
+    ref = _run(L, F, W, dur, de.DEFAULT_DT_S)
+    assert ref.frequency_hz > 0
+    for dt in (de.DEFAULT_DT_S / 2, de.DEFAULT_DT_S / 10):
+        s = _run(L, F, W, dur, dt)
+        assert s.frequency_hz == pytest.approx(ref.frequency_hz, rel=0.01)
+        assert s.ssi == pytest.approx(ref.ssi, rel=0.01)
+
+
+@pytest.mark.parametrize("L,F,W,dur", BOUNCE_CASES)
+def test_step_halving_converges_bounce(L, F, W, dur):
+    """Default step vs half and a tenth of it: bounce area within 5 %, largest negative x within 1 %."""
+    ref = _run(L, F, W, dur, de.DEFAULT_DT_S)
+    assert ref.bounce_area_m_s > 0
+    for dt in (de.DEFAULT_DT_S / 2, de.DEFAULT_DT_S / 10):
+        s = _run(L, F, W, dur, dt)
+        assert s.bounce_area_m_s == pytest.approx(ref.bounce_area_m_s, rel=0.05)
+        assert s.max_negative_displacement_m == pytest.approx(ref.max_negative_displacement_m, rel=0.01)
+
+
+def test_determinism_bitwise():
+    a = simulate(ModelParams.paper(3000), OperatingPoint(30e3, 2.0), duration_s=50.0)
+    b = simulate(ModelParams.paper(3000), OperatingPoint(30e3, 2.0), duration_s=50.0)
+    for name in ("x_m", "bit_speed_rad_s", "torque_on_bit_n_m", "hole_depth_m", "delay_s"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_chunked_advance_equals_one_call():
+    """Advancing in chunks keeps state and history: identical to one long call."""
+    p, op = ModelParams.paper(4000), OperatingPoint(40e3, math.pi / 3)
+    one = BatchSimulator([p], [op])
+    rec1 = one.advance(20000, rec_every=10)
+    many = BatchSimulator([p], [op])
+    recs = [many.advance(1000, rec_every=10) for _ in range(20)]
+    rec2 = np.concatenate(recs, axis=1)
+    assert np.array_equal(rec1[..., 1:], rec2[..., 1:])  # time itself accumulates in a different order
+    assert np.allclose(rec1[..., K.R_T], rec2[..., K.R_T], rtol=1e-12)
+    assert np.array_equal(one.state[:, 1:], many.state[:, 1:])
+
+
+def test_batch_equals_single_runs():
+    cases = [
+        (ModelParams.paper(1000), OperatingPoint(10e3, 2 * math.pi)),
+        (ModelParams.paper(6000, pipe="6 5/8 b"), OperatingPoint(70e3, math.pi)),
+        (ModelParams.paper(3000, pipe="4 1/2 a"), OperatingPoint(40e3, math.pi / 3)),
+    ]
+    batch = BatchSimulator([c[0] for c in cases], [c[1] for c in cases])
+    rec = batch.advance(30000, rec_every=10)
+    for b, (p, op) in enumerate(cases):
+        single = BatchSimulator([p], [op])
+        r = single.advance(30000, rec_every=10)
+        assert np.array_equal(rec[b], r[0])
+
+
+def test_stats_match_records():
+    """Interval statistics accumulated in the kernel agree with the full-rate record."""
+    sim = BatchSimulator([ModelParams.paper(4000)], [OperatingPoint(10e3, 1.5 * math.pi)])
+    rec = sim.advance(60000, rec_every=1)[0]
+    st = sim.stats[0]
+    dt = sim.dt_s
+    assert st[K.ST_TIME] == pytest.approx(60.0)
+    assert st[K.ST_X_MIN] == rec[:, K.R_X].min()
+    assert st[K.ST_OM_MAX] == rec[:, K.R_OM].max()
+    assert st[K.ST_OM_INT] == pytest.approx(rec[:, K.R_OM].sum() * dt, rel=1e-12)
+    s0 = 1e-3
+    area = np.maximum(0.0, -s0 - rec[:, K.R_X]).sum() * dt
+    assert st[K.ST_BOUNCE_AREA] == pytest.approx(area, rel=1e-12)
+    assert st[K.ST_STUCK_TIME] == pytest.approx(rec[:, K.R_STUCK].sum() * dt, rel=1e-12)
+    assert st[K.ST_SURF_END] == rec[-1, K.R_SURF]
+
+
+def test_blow_up_raises_simulation_error_not_nan():
+    """An unstable step (rock far too stiff for dt) is reported, never returned as NaN."""
+    p = ModelParams.paper(1000).with_(rock_stiffness_n_m=1e11, rock_damping_n_s_m=0.0)
+    with pytest.raises(SimulationError, match="dt_s"):
+        simulate(p, OperatingPoint(40e3, math.pi), duration_s=5.0, dt_s=0.01)
+    sim = BatchSimulator([p, ModelParams.paper(1000)], [OperatingPoint(40e3, math.pi)] * 2, dt_s=0.01)
+    sim.advance(500, raise_on_error=False)
+    assert sim.errors()[0] != 0 and sim.errors()[1] == 0
+    assert np.all(np.isfinite(sim.state[1]))
+
+
+def test_reset_scenario_matches_fresh_simulator():
+    p2, op2 = ModelParams.paper(5000), OperatingPoint(20e3, 3.0)
+    sim = BatchSimulator([ModelParams.paper(1000)] * 2, [OperatingPoint(40e3, 2.0)] * 2)
+    sim.advance(5000)
+    sim.reset_scenario(1, p2, op2)
+    r = sim.advance(5000, rec_every=5)
+    fresh = BatchSimulator([p2], [op2]).advance(5000, rec_every=5)
+    assert np.array_equal(r[1][:, 1:], fresh[0][:, 1:])
