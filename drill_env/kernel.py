@@ -152,7 +152,7 @@ def _contact(p, x, v, phi, om):
     """Bit-rock contact (Eq. 4, unilateral): force F, wear-flat force w_f, chip u per blade.
 
     F = <k_R delta + c_R delta'>_+ while delta = x - s0 sin(n_bit phi) > 0, else 0;
-    w_f = min(beta F, w_max), u = (F - w_f) / k_c (docs/model.md Eqs. M3-M5).
+    w_f = min(beta F, w_max), u = (F - w_f) / k_c (docs/model.md Eqs. M6-M8).
     """
     arg = p[P_NBIT] * phi
     delta = x - p[P_S0] * math.sin(arg)
@@ -169,7 +169,7 @@ def _contact(p, x, v, phi, om):
 
 @njit(cache=True)
 def _torques(p, f, wf, d):
-    """Cutting and frictional parts of the torque on bit (Eq. 10), N m."""
+    """Cutting and frictional parts of the torque on bit (Eq. 10, docs/model.md Eq. M10), N m."""
     if p[P_TORQUE_ON] == 0.0 or f <= 0.0:
         return 0.0, 0.0
     a = p[P_A]
@@ -190,10 +190,10 @@ def _rhs(p, y, stuck, cut, dirn, om_set, wob):
     omrt = y[5]
     integ = y[6]
     f, wf, u = _contact(p, x, v, phi, om)
-    # Eq. 6 with the hook load and a unilateral contact (docs/model.md Eq. M1)
+    # Eq. 6 with the hook load and a unilateral contact (docs/model.md Eq. M5)
     dv = (wob - p[P_KD] * (x - wob / p[P_KR]) - p[P_CD] * v - f) / p[P_MA]
     t_str = p[P_KTOR] * (phirt - phi)
-    # Eq. 8 on the cut surface: d = n [Y(t) - Y(t - t_n)] = n u (docs/model.md Eq. M6)
+    # Eq. 8 on the cut surface: d = n [Y(t) - Y(t - t_n)] = n u (docs/model.md Eq. M9)
     d = p[P_NBL] * u
     t_cut, t_fr = _torques(p, f, wf, d)
     if stuck:
@@ -223,7 +223,10 @@ def _rhs(p, y, stuck, cut, dirn, om_set, wob):
 
 @njit(cache=True)
 def _write_history(p, st, h, phi0, y0, t0, phi1, y1, t1):
-    """Write the grid samples of angle in (phi0, phi1], linear in the accepted step."""
+    """Write the grid samples of angle in (phi0, phi1], linear in the accepted step (Eq. M9).
+
+    Also keeps the running sum of the last blade pass of samples (hole depth, Eq. M12).
+    """
     dphi = p[P_DPHI]
     nb = h.shape[0]
     m = int(round(2.0 * math.pi / p[P_NBL] / dphi))
@@ -290,7 +293,7 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         stuck = st[S_STUCK] != 0.0
         dirn = st[S_DIR]
         if stuck:
-            # breakaway test: stay stuck while the string torque is within the static range
+            # breakaway test (Eq. M11): stay stuck while the string torque is within the static range
             f0, wf0, u0 = _contact(p, y[0], y[1], y[2], 0.0)
             t_cut0, t_fr0 = _torques(p, f0, wf0, p[P_NBL] * u0)
             t_str = p[P_KTOR] * (y[4] - y[2])

@@ -25,11 +25,7 @@ __all__ = [
     "ModelParams",
     "OperatingPoint",
     "DerivedQuantities",
-    "GRAVITY_M_S2",
 ]
-
-GRAVITY_M_S2 = 9.81
-"""Standard gravity, m/s^2 (appears only in documentation of Eq. 1; see docs/model.md)."""
 
 
 def check_range(
@@ -257,7 +253,7 @@ class MudParams:
 
 @dataclass(frozen=True)
 class TopDriveParams:
-    """Surface boundary of the torsional DOF and the axial feed (docs/model.md Section 6).
+    """Surface boundary of the torsional DOF and the setpoint rate limits (docs/model.md Sections 2, 7).
 
     ``mode="ideal"`` is the paper's rotary table: an ideal speed source whose speed moves
     to the setpoint at most at ``max_acceleration_rad_s2``. ``mode="pi"`` is a top drive
