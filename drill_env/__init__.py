@@ -4,6 +4,7 @@ Gymnasium environment.
 Physics: :func:`simulate` runs the model of docs/model.md; metrics in :mod:`drill_env.metrics`.
 """
 
+from .envs import DrillStringEnv, DrillStringVectorEnv, RecordTrajectory, register_envs
 from .metrics import (
     Summary,
     bounce_area,
@@ -20,15 +21,20 @@ from .params import MudParams, ModelParams, OperatingPoint, RockBitParams, Strin
 from .pipes import PIPE_NAMES, TABLE8
 from .simulator import DEFAULT_DT_S, BatchSimulator, SimulationError, Trajectory, simulate, steady_state
 
+register_envs()
+
 __version__ = "0.1.0"
 
 __all__ = [
     "BatchSimulator",
     "DEFAULT_DT_S",
+    "DrillStringEnv",
+    "DrillStringVectorEnv",
     "ModelParams",
     "MudParams",
     "OperatingPoint",
     "PIPE_NAMES",
+    "RecordTrajectory",
     "RockBitParams",
     "SimulationError",
     "StringParams",
@@ -40,6 +46,7 @@ __all__ = [
     "max_negative_displacement",
     "mechanical_specific_energy",
     "rate_of_penetration",
+    "register_envs",
     "simulate",
     "spectral_peak_frequency",
     "steady_state",

@@ -1,0 +1,61 @@
+"""Gymnasium environments of drill_env: ``DrillString-v0`` (single) and its batched vector env.
+
+``import drill_env`` calls :func:`register_envs`, after which
+``gymnasium.make("DrillString-v0")`` and ``gymnasium.make_vec("DrillString-v0", num_envs=N,
+vectorization_mode="vector_entry_point")`` work (``gymnasium.make("drill_env:DrillString-v0")``
+also works in a fresh interpreter: it imports drill_env first).
+"""
+
+from __future__ import annotations
+
+from .config import (
+    DEFAULT_REWARD_WEIGHTS,
+    DEFAULT_SCENARIO_RANGES,
+    OPTION_KEYS,
+    PAPER_CASES,
+    EnvConfig,
+    Scenario,
+    default_config,
+    sample_scenario,
+)
+from .core import OBSERVATION_FIELDS, REWARD_TERMS
+from .drill_string import DrillStringEnv
+from .vector import DrillStringVectorEnv
+from .wrappers import RecordTrajectory
+
+__all__ = [
+    "DEFAULT_REWARD_WEIGHTS",
+    "DEFAULT_SCENARIO_RANGES",
+    "ENV_ID",
+    "MAX_EPISODE_STEPS",
+    "OBSERVATION_FIELDS",
+    "OPTION_KEYS",
+    "PAPER_CASES",
+    "REWARD_TERMS",
+    "DrillStringEnv",
+    "DrillStringVectorEnv",
+    "EnvConfig",
+    "RecordTrajectory",
+    "Scenario",
+    "default_config",
+    "register_envs",
+    "sample_scenario",
+]
+
+ENV_ID = "DrillString-v0"
+MAX_EPISODE_STEPS = 180
+"""Registered step limit: 180 steps of the default 1 s interval (= the default episode_s)."""
+
+
+def register_envs() -> None:
+    """Register ``DrillString-v0`` with Gymnasium (idempotent: a second call does nothing)."""
+    import gymnasium
+
+    if ENV_ID in gymnasium.registry:
+        return
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="drill_env.envs.drill_string:DrillStringEnv",
+        vector_entry_point="drill_env.envs.vector:DrillStringVectorEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )

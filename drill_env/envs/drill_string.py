@@ -1,0 +1,213 @@
+"""``DrillString-v0``: the single Gymnasium environment (a batch of one in the physics core)."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from .. import kernel as K
+from .config import EnvConfig, sample_scenario
+from .core import OBS_BOUND, OBSERVATION_FIELDS, DrillBatch
+
+__all__ = ["DrillStringEnv", "validate_actions"]
+
+
+def validate_actions(action: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """Return ``action`` as a float64 array of ``shape``; raise ``ValueError`` on a wrong
+    shape or on NaN / infinite entries (finite out-of-range values are clipped later)."""
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be a real array of shape {shape}, got {action!r}") from None
+    if a.shape != shape:
+        raise ValueError(f"action must have shape {shape}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be finite (no NaN or inf), got {a.tolist()}")
+    return a
+
+
+def _scalarize(d: dict[str, Any], b: int) -> dict[str, Any]:
+    """Entry ``b`` of a dict of batch arrays, as Python scalars (recursively)."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out[k] = _scalarize(v, b)
+        else:
+            x = v[b]
+            out[k] = x.item() if hasattr(x, "item") else x
+    return out
+
+
+class DrillStringEnv(gym.Env):
+    """Drill-string vibration control: keep the bit drilling fast without stick-slip or bounce.
+
+    ## Description
+
+    A drill string kilometres long turns a drag bit at the bottom of a well. The driller sets
+    two things at the surface: the rotary-table (top-drive) speed and the weight on bit (WOB).
+    The string is a torsional spring: at low speed and high WOB the bit sticks, the string
+    winds up, and the bit then slips free at several times the table speed (stick-slip); at
+    low WOB the bit loses contact with the rock and bounces (bit bounce). The physics is the
+    two-degree-of-freedom (axial + torsional) model of docs/model.md, integrated by a compiled
+    fixed-step solver (``dt_s``, default 1 ms) for one control interval per ``step``.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``:
+
+    | Num | Action                  | -1                          | +1                          |
+    |-----|-------------------------|-----------------------------|-----------------------------|
+    | 0   | table-speed setpoint    | ``table_speed_range_rad_s[0]`` (pi/3 rad/s, 10 rpm) | ``[1]`` (7 pi/3 rad/s, 70 rpm) |
+    | 1   | WOB setpoint            | ``wob_range_n[0]`` (10 kN)   | ``wob_range_n[1]`` (70 kN)   |
+
+    The mapping is linear. Out-of-range actions are clipped to [-1, 1]; NaN or infinite
+    actions and wrong shapes raise ``ValueError``. The setpoints are rate limited inside the
+    physics core: table speed by ``max_acceleration_rad_s2`` (1 rad/s^2) and WOB by
+    ``wob_rate_n_s`` (10 kN/s), so a full sweep takes about 6 s.
+
+    ## Observation Space
+
+    ``Box(-10, 10, (12,) or (25,), float32)``: statistics of the last control interval,
+    scaled to O(1) and clipped to [-10, 10] (see ``OBSERVATION_FIELDS`` and docs/env.md):
+
+    * ``observation_mode="surface"`` (12): table speed, surface torque mean / std / peak / min,
+      applied WOB, ROP, surface power, the previous two setpoints (action units), string
+      length, elapsed fraction of the episode.
+    * ``observation_mode="downhole"`` (25): adds bit speed mean / std / min / max, stuck
+      fraction, stick onsets, axial displacement min / max (in units of s0, bounce below -1),
+      bounce area, bit force mean / min / max and torque on bit.
+
+    ## Rewards
+
+    A weighted sum, each term reported (signed) in ``info["reward_terms"]``:
+    ``w_rop * ROP / rop_ref_m_h`` minus ``w_stick_slip * (stuck fraction + 0.5 min(onsets, 2)
+    + 0.5 min(severity, 2))`` minus ``w_bounce * bounce area / (s0 * interval)`` minus
+    ``w_effort * |a - a_prev|^2 / 8`` minus ``w_energy * (surface power / power_ref_w)^2``
+    minus ``w_torque_limit * hinge(peak torque / yield, torque_margin)`` minus ``w_failure`` on
+    twist-off. Severity is (max - min) bit speed / (2 x mean table speed) over the interval.
+    Defaults in ``DEFAULT_REWARD_WEIGHTS``; the quadratic energy term and the stick-slip
+    onset at high WOB make the full-speed, full-WOB corner a poor policy (docs/env.md).
+
+    ## Starting State
+
+    A scenario is drawn from ``self.np_random``: drill-pipe length U(1000, 7000) m, a Table 8
+    pipe (uniform), rock specific energy U(40, 90) MPa, friction coefficient U(0.4, 0.8),
+    initial setpoints uniform over the action ranges, bit at rest on the rock (the paper's
+    start). ``reset(options=...)`` fixes any of ``length_m``, ``pipe``,
+    ``specific_energy_pa``, ``friction_mu``, ``table_speed_rad_s``, ``wob_n``, ``start``
+    (``"rest"`` / ``"steady"``); ``PAPER_CASES`` holds the paper's Table 2 and 3 cases.
+    ``info["scenario"]`` says what was drawn.
+
+    ## Episode End
+
+    * Termination: the surface torque reaches the pipe's torsional yield
+      (``twist_off_fraction`` x yield: twist-off), or the integration fails
+      (``info["termination_reason"]`` is ``"twist_off"`` or ``"simulation_error"``).
+    * Truncation: ``episode_s`` of simulated time (default 180 s = 180 steps; the registration
+      also sets ``max_episode_steps=180``).
+
+    ## Arguments
+
+    ``gymnasium.make("DrillString-v0", render_mode=None, **kwargs)`` with the keywords of
+    :class:`~drill_env.envs.config.EnvConfig` (``default_config()`` lists them): e.g.
+    ``observation_mode``, ``control_interval_s`` (1.0 s), ``episode_s`` (180 s),
+    ``table_speed_range_rad_s``, ``wob_range_n``, ``max_acceleration_rad_s2``,
+    ``wob_rate_n_s``, ``top_drive_mode`` (``"ideal"`` or ``"pi"``), ``reward_weights``,
+    ``scenario_ranges``. ``render_mode="rgb_array"`` returns an image of the recent window.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.config = EnvConfig.from_kwargs(**kwargs)
+        self.render_mode = render_mode
+        d = len(OBSERVATION_FIELDS[self.config.observation_mode])
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (d,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self._batch = DrillBatch(self.config, 1)
+        self._record_every = 0
+        if render_mode == "rgb_array":
+            self._record_every = max(1, int(round(self.config.render_sample_dt_s / self.config.dt_s)))
+        self._batch.record_every = self._record_every
+        n_keep = int(math.ceil(self.config.render_window_s / self.config.control_interval_s)) + 1
+        self._recent: deque[np.ndarray] = deque(maxlen=n_keep)
+        self.scenario = None
+        self._fig = None
+
+    # ---- recording (used by render and by the RecordTrajectory wrapper) -----------------------
+    def set_record_every(self, every: int) -> None:
+        """Record the full state every ``every`` integration steps (0: only what render needs)."""
+        every = int(every)
+        if every < 0:
+            raise ValueError(f"every must be >= 0, got {every}")
+        self._batch.record_every = every if every > 0 else self._record_every
+
+    @property
+    def last_records(self) -> np.ndarray | None:
+        """Records (n, kernel.N_REC) of the last step, or None when not recording."""
+        r = self._batch.last_records
+        return None if r is None else r[0]
+
+    @property
+    def params(self):
+        """:class:`~drill_env.ModelParams` of the current scenario."""
+        return self._batch.sim.params[0] if self._batch.sim is not None else None
+
+    # ---- Gymnasium API ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        scenario = sample_scenario(self.np_random, self.config, options)
+        obs = self._batch.reset([0], [scenario])[0]
+        self.scenario = scenario
+        self._batch.last_records = None
+        self._recent.clear()
+        p = self._batch.sim.params[0]
+        dq = p.derived()
+        info = {
+            "scenario": scenario.as_dict(),
+            "torsional_yield_n_m": dq.torsional_yield_n_m,
+            "torsional_frequency_hz": dq.torsional_frequency_hz,
+        }
+        return obs, info
+
+    def step(self, action: Any):
+        if self._batch.sim is None:
+            raise RuntimeError("call reset() before step()")
+        a = validate_actions(action, (2,))
+        obs, reward, terminated, truncated, info = self._batch.step(a[None, :])
+        if self._batch.last_records is not None and self._batch.last_records.shape[1] > 0:
+            self._recent.append(self._batch.last_records[0])
+        out = _scalarize(info, 0)
+        term, trunc = bool(terminated[0]), bool(truncated[0])
+        if not (term or trunc):
+            out.pop("termination_reason")
+        else:
+            out["episode_summary"] = self._batch.episode_summary(0, out["termination_reason"])
+        return obs[0], float(reward[0]), term, trunc, out
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from .render import new_figure, render_window
+
+        if self._fig is None:
+            self._fig = new_figure()
+        rec = np.concatenate(list(self._recent), axis=0) if self._recent else np.zeros((0, K.N_REC))
+        if rec.shape[0]:
+            rec = rec[rec[:, K.R_T] >= rec[-1, K.R_T] - self.config.render_window_s]
+        s0 = self.params.rock.profile_amplitude_m if self.params is not None else 1e-3
+        title = ""
+        if self.scenario is not None:
+            s = self.scenario
+            title = f"{s.length_m:.0f} m, pipe {s.pipe}, eps {s.specific_energy_pa / 1e6:.0f} MPa, mu {s.friction_mu:.2f}"
+        return render_window(self._fig, rec, s0, title)
+
+    def close(self) -> None:
+        self._fig = None
