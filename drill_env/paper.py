@@ -57,6 +57,7 @@ __all__ = [
     "claim_counts",
     "parameter_summary",
     "render_report",
+    "sweep_findings",
     "write_text_atomic",
     "speed_label",
 ]
@@ -851,7 +852,7 @@ def _within(model: float | None, paper: float, tol: float = REL_TOL) -> bool:
 
 def _pct(model: float | None, paper: float) -> str:
     r = _rel(model, paper)
-    return "no model number" if not math.isfinite(r) else f"{100 * r:+.0f} %"
+    return "no model number" if not math.isfinite(r) else f"model/paper = {model / paper:.2f}"
 
 
 def _rho(x: Sequence[float], y: Sequence[float]) -> float:
@@ -928,7 +929,7 @@ def _c_limit_cycle(res: dict[str, Any]) -> Verdict:
     return _v(f"twist {lo_l:.2f}..{hi_l:.2f} rad (last third) vs {lo_m:.2f}..{hi_m:.2f} rad (middle third)", ok,
               f"rule: twist range of the last third within 5 % of the middle third, bit speed touches 0, period CV <= 5 %; "
               f"drift {100 * drift:.1f} %, min bit speed {t2['min_bit_speed_last_rad_s']:.3f} rad/s, "
-              f"period {t2['period_mean_s'] or 0:.1f} s, CV {100 * (cv or 0):.1f} %", unit="rad")
+              f"period {t2['period_mean_s'] or 0:.1f} s, CV {100 * (cv or 0):.1f} %", unit="")
 
 
 @_claim("4.2-bounce-max")
@@ -1091,8 +1092,8 @@ def _c_bdrop(res: dict[str, Any]) -> Verdict:
     dx = 1 - r53["max_negative_displacement_m"] / r2["max_negative_displacement_m"]
     ok = _within(da, 0.93) and _within(dx, 0.66)
     return _v(da, ok, f"rule: area drop 4pi/3 -> 5pi/3 within +-20 % of 93 % and |min x| drop 2pi -> 5pi/3 within +-20 % of 66 %; "
-                      f"area {r43['bounce_area_m_s']:.4f} -> {r53['bounce_area_m_s']:.4f} m s ({100 * da:+.0f} % drop), "
-                      f"|min x| drop {100 * dx:+.0f} %")
+                      f"area {r43['bounce_area_m_s']:.4f} -> {r53['bounce_area_m_s']:.4f} m s (drop {100 * da:.0f} %, negative = rise), "
+                      f"|min x| drop {100 * dx:.0f} %")
 
 
 @_claim("5.2.2-higher-speed-less-bounce")
@@ -1306,11 +1307,11 @@ STUDY_TITLES = {
     "frequency_vs_length": ("Stick-slip frequency vs pipe length (Table 4, Figs. 9-10)", "length_m", "l_d (m)"),
     "frequency_vs_speed": ("Stick-slip frequency vs table speed (Table 5, Figs. 11-12)", "table_speed_label", "table speed (rad/s)"),
     "frequency_vs_pipe": ("Stick-slip frequency vs Table 8 pipe (Section 6.1, Fig. 17)", "pipe", "pipe"),
-    "frequency_vs_wob": ("Stick-slip frequency vs WOB (Section 6.1, Fig. 18)", "wob_n", "WOB (N)"),
+    "frequency_vs_wob": ("Stick-slip frequency vs WOB (Section 6.1, Fig. 18)", "wob_n", "WOB"),
     "bounce_vs_length": ("Bit bounce vs pipe length (Table 6, Figs. 13-14)", "length_m", "l_d (m)"),
     "bounce_vs_speed": ("Bit bounce vs table speed (Table 7, Figs. 15-16)", "table_speed_label", "table speed (rad/s)"),
     "bounce_vs_pipe": ("Bit bounce vs Table 8 pipe (Section 6.2, Fig. 19; Fig. 15(f) conditions)", "pipe", "pipe"),
-    "bounce_vs_wob": ("Bit bounce vs WOB (Section 6.2, Fig. 20; Fig. 15(f) conditions)", "wob_n", "WOB (N)"),
+    "bounce_vs_wob": ("Bit bounce vs WOB (Section 6.2, Fig. 20; Fig. 15(f) conditions)", "wob_n", "WOB"),
 }
 
 _ROW_COLS = (
@@ -1337,6 +1338,34 @@ def _cond_line(c: dict[str, Any]) -> str:
                 v = f"{speed_label(v)} ({v:.4f})"
             parts.append(f"{k} = {v}")
     return "; ".join(parts)
+
+
+def sweep_findings(results: dict[str, Any]) -> list[str]:
+    """One plain sentence per sweep: the Spearman trends of its key metrics (computed, not written by hand)."""
+    lines: list[str] = []
+    for key in STUDY_KEYS:
+        rows = results.get(key, [])
+        if len(rows) < 3:
+            continue
+        vkey = {"length": "length_m", "speed": "table_speed_rad_s", "pipe": "pipe", "wob": "wob_n"}[key.split("_vs_")[1]]
+        xs = [float(i) if isinstance(r[vkey], str) else float(r[vkey]) for i, r in enumerate(rows)]
+        what = key.split("_vs_")[1] + (" (Table 8 order)" if vkey == "pipe" else "")
+        if key.startswith("frequency"):
+            keep = [(x, r["frequency_hz"]) for x, r in zip(xs, rows) if r["stick_slip"]]
+            none = [str(r["table_speed_label"]) if "table_speed_label" in r else
+                    (f"{r[vkey] / 1e3:g} kN" if vkey == "wob_n" else str(r[vkey])) for r in rows if not r["stick_slip"]]
+            rf = _rho([a for a, _ in keep], [b for _, b in keep]) if len(keep) >= 3 else math.nan
+            rs = _rho(xs, [r["ssi"] if r["ssi"] is not None else math.inf for r in rows])
+            lines.append(f"`{key}`: stick-slip in {len(keep)}/{len(rows)} runs; frequency vs {what} rho = {rf:+.2f} "
+                         f"over those; severity SSI vs {what} rho = {rs:+.2f}"
+                         + (f"; no stick-slip at {', '.join(none)}." if none else "."))
+        else:
+            ra = _rho(xs, [r["bounce_area_m_s"] for r in rows])
+            rx = _rho(xs, [-r["max_negative_displacement_m"] for r in rows])
+            nb = sum(bool(r["bounce"]) for r in rows)
+            lines.append(f"`{key}`: bounce (min x <= -1 mm) in {nb}/{len(rows)} runs; bounce area vs {what} rho = {ra:+.2f}; "
+                         f"depth of the largest negative displacement vs {what} rho = {rx:+.2f}.")
+    return lines
 
 
 def render_report(
@@ -1418,12 +1447,17 @@ def render_report(
     out.append(_table(("metric", "value"), [(k, v) for k, v in t3.items()]) + "\n")
     out.append(fig("table3", "Table 3 case"))
 
+    out.append("## What the model gives (trends over each sweep)\n")
+    out.extend(f"- {line}" for line in sweep_findings(results))
+    out.append("")
     out.append("## Sweeps\n")
     for key in STUDY_KEYS:
         title, vkey, vlabel = STUDY_TITLES[key]
         out.append(f"### {title}\n")
         out.append(f"Conditions: {_cond_line(cond[key])}.\n")
-        out.append(_table((vlabel, *(h for _, h in _ROW_COLS)), [(r[vkey], *(r[k] for k, _ in _ROW_COLS)) for r in results[key]]) + "\n")
+        vfmt = (lambda v: f"{v / 1e3:g} kN") if vkey == "wob_n" else (lambda v: v)
+        out.append(_table((vlabel, *(h for _, h in _ROW_COLS)),
+                          [(vfmt(r[vkey]), *(r[k] for k, _ in _ROW_COLS)) for r in results[key]]) + "\n")
         out.append(fig(key, title))
         if key == "bounce_vs_length":
             out.append(fig("bounce_vs_length_traces", "Axial displacement vs time per length (cf. Fig. 13)"))
