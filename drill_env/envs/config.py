@@ -32,10 +32,10 @@ __all__ = [
 
 DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
     "rop": 1.0,
-    "stick_slip": 1.0,
+    "stick_slip": 2.0,
     "bounce": 1.0,
     "effort": 0.1,
-    "energy": 0.5,
+    "energy": 1.0,
     "torque_limit": 5.0,
     "failure": 50.0,
 }
