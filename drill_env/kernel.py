@@ -435,11 +435,19 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
 
 @njit(cache=True, parallel=True)
 def advance_batch(params, state, hist, setpoints, n_steps, dt, stats, rec, rec_every):
-    """Advance every scenario of the batch by ``n_steps`` steps of ``dt`` seconds.
+    """Advance every scenario of the batch by ``n_steps`` steps of ``dt`` seconds, in parallel.
 
     ``rec`` has shape (batch, n_records, N_REC); pass ``rec_every = 0`` for no record.
     """
     for b in prange(params.shape[0]):
+        _advance_one(params[b], state[b], hist[b], setpoints[b, 0], setpoints[b, 1], n_steps, dt, stats[b], rec[b], rec_every)
+
+
+@njit(cache=True)
+def advance_batch_serial(params, state, hist, setpoints, n_steps, dt, stats, rec, rec_every):
+    """As :func:`advance_batch` on the calling thread only (no thread start-up per call:
+    the right choice for small batches, where waking the thread pool costs more than it saves)."""
+    for b in range(params.shape[0]):
         _advance_one(params[b], state[b], hist[b], setpoints[b, 0], setpoints[b, 1], n_steps, dt, stats[b], rec[b], rec_every)
 
 

@@ -11,6 +11,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from . import kernel as K
@@ -32,6 +33,10 @@ DEFAULT_DT_S = 1e-3
 
 HISTORY_SAMPLES_PER_BLADE = 256
 """History grid: samples of the cut surface per blade pass (2 pi / n rad)."""
+
+PARALLEL_MIN_BATCH = 8
+"""Batches at least this large run on numba's thread pool; smaller ones on the calling thread
+(measured on 2 cores: one scenario of 1000 steps took 0.28 ms serial, 6 ms through the pool)."""
 
 
 class SimulationError(RuntimeError):
@@ -272,7 +277,8 @@ class BatchSimulator:
             K.reset_stats(self.stats)
         n_rec = n_steps // rec_every if rec_every > 0 else 0
         rec = np.zeros((self.n, max(n_rec, 1) if rec_every > 0 else 1, K.N_REC))
-        K.advance_batch(self.p, self.state, self.hist, self.setpoints, n_steps, self.dt_s, self.stats, rec, int(rec_every))
+        kernel = K.advance_batch if self.n >= PARALLEL_MIN_BATCH and numba.get_num_threads() > 1 else K.advance_batch_serial
+        kernel(self.p, self.state, self.hist, self.setpoints, n_steps, self.dt_s, self.stats, rec, int(rec_every))
         if raise_on_error:
             self.check()
         return rec[:, :n_rec] if rec_every > 0 else None
