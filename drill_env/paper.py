@@ -91,6 +91,7 @@ ROW_METRICS: tuple[str, ...] = (
     "bounce_area_m_s",
     "bounce_time_fraction",
     "bounce_events",
+    "late_bounce_area_m_s",
     "time_of_max_negative_displacement_s",
     "first_slip_s",
     "rop_m_h",
@@ -676,6 +677,8 @@ def case_metrics(traj: Trajectory) -> dict[str, Any]:
 
     * ``bounce_time_fraction``: fraction of the whole run with x <= -s0;
     * ``bounce_events``: number of downward crossings of x = -s0 over the whole run;
+    * ``late_bounce_area_m_s``: bounce area over the second half of the run only (m s): 0 when
+      the bounce is a start-up transient that dies out;
     * ``time_of_max_negative_displacement_s``: time of min x, s;
     * ``first_slip_s``: time at which the bit first leaves the initial stick, s (0 if it never
       sticks at the start, None if it never slips);
@@ -688,6 +691,8 @@ def case_metrics(traj: Trajectory) -> dict[str, Any]:
     below = traj.x_m <= -s0
     d["bounce_time_fraction"] = float(np.mean(below))
     d["bounce_events"] = int(np.count_nonzero(below[1:] & ~below[:-1]) + int(below[0]))
+    late = traj.t_s >= traj.t_s[-1] / 2
+    d["late_bounce_area_m_s"] = float(np.maximum(0.0, -s0 - traj.x_m[late]).sum() * traj.sample_dt_s)
     d["time_of_max_negative_displacement_s"] = float(traj.t_s[int(np.argmin(traj.x_m))])
     free = np.flatnonzero(traj.stuck < 0.5)
     d["first_slip_s"] = float(traj.t_s[free[0]]) if free.size else None
@@ -1323,6 +1328,7 @@ _ROW_COLS = (
     ("max_negative_displacement_m", "min x (m)"),
     ("bounce_area_m_s", "bounce area (m s)"),
     ("bounce_time_fraction", "time x<=-1mm"),
+    ("late_bounce_area_m_s", "area, 2nd half (m s)"),
     ("rop_m_h", "ROP (m/h)"),
 )
 
@@ -1481,7 +1487,16 @@ def render_report(
                "- Where the model has no stick-slip at a sweep point (frequency 0), stick-slip is suppressed there; the "
                "frequency claims are about the frequency while stick-slip persists, so such points are left out of "
                "frequency trends and named in the reasons. The SSI (severity) covers every point.\n"
-               "- The paper's experiment curves (Figs. 10, 12, 14, 16-20) are not reproduced: only the numerical model is.\n")
+               "- `late_bounce_area_m_s` (bounce area over the second half of a run) separates sustained bounce from "
+               "a start-up transient of the start from rest: where it is 0 the bounce died out (e.g. the Table 3 case "
+               f"here: {_fmt(results['table3']['late_bounce_area_m_s'])} m s in its second half, while the paper's "
+               "Fig. 8 grows to its extreme at 29.73 s).\n"
+               + "".join(f"- In `{k}` every bounce is a start-up transient (bounce area > 0 over the whole run but 0 over "
+                         "the second half in every run); its verdicts rest on the start from rest.\n"
+                         for k in STUDY_KEYS if k.startswith("bounce") and results.get(k)
+                         and any(r["bounce_area_m_s"] > 0 for r in results[k])
+                         and all(r["late_bounce_area_m_s"] == 0 for r in results[k]))
+               + "- The paper's experiment curves (Figs. 10, 12, 14, 16-20) are not reproduced: only the numerical model is.\n")
     return "\n".join(out)
 
 
