@@ -1,0 +1,89 @@
+"""Classical, rule-based drilling controllers as policies.
+
+* :class:`StickSlipMitigation`: the field practice for stick-slip seen at surface (raise the
+  rotary speed, ease the WOB while the torque swings; otherwise creep the WOB back up for ROP),
+  using only what a rig measures (``"surface"`` observations suffice).
+* Soft-speed (impedance-matched PI) top-drive control is a property of the surface boundary,
+  not a setpoint policy: evaluate it with the env keyword ``top_drive_mode="pi"``
+  (docs/model.md Eq. M14) and any setpoint policy, e.g. ``nominal``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from drill_env.envs.config import EnvConfig
+
+from .base import SetpointMap, obs_index
+
+__all__ = ["StickSlipMitigation"]
+
+
+class StickSlipMitigation:
+    """Surface-torque rule: a driller's stick-slip mitigation procedure.
+
+    Each control interval it reads the surface-torque swing
+    ``(peak - min) / (2 mean)`` (the surface analogue of the stick-slip severity). Above
+    ``threshold`` it raises the table-speed setpoint by ``speed_step_rad_s`` and lowers the WOB
+    by ``wob_step_n``; below it, after ``calm_steps`` calm intervals it adds ``wob_step_n``
+    back (chasing ROP) up to ``wob_max_n``. Setpoints start at ``start_*``.
+
+    Args are in physical units (rad/s, N); see the attributes of the same names.
+    """
+
+    name = "stick_slip_mitigation"
+
+    def __init__(
+        self,
+        start_table_speed_rad_s: float = math.pi,
+        start_wob_n: float = 40e3,
+        threshold: float = 0.3,
+        speed_step_rad_s: float = 0.5,
+        wob_step_n: float = 5e3,
+        calm_steps: int = 10,
+        wob_max_n: float = 60e3,
+    ) -> None:
+        self.start = (float(start_table_speed_rad_s), float(start_wob_n))
+        self.threshold = float(threshold)
+        self.speed_step = float(speed_step_rad_s)
+        self.wob_step = float(wob_step_n)
+        self.calm_steps = int(calm_steps)
+        self.wob_max = float(wob_max_n)
+        self._map: SetpointMap | None = None
+
+    def reset(self, n_envs: int, config: EnvConfig) -> None:
+        self._map = SetpointMap.from_config(config)
+        mode = config.observation_mode
+        self._i_mean = obs_index(mode, "surface_torque_mean")
+        self._i_peak = obs_index(mode, "surface_torque_peak")
+        self._i_min = obs_index(mode, "surface_torque_min")
+        self._i_time = obs_index(mode, "time_fraction")
+        self._speed = np.full(n_envs, self.start[0])
+        self._wob = np.full(n_envs, self.start[1])
+        self._calm = np.zeros(n_envs, dtype=int)
+        self._lo = (config.table_speed_range_rad_s[0], config.wob_range_n[0])
+        self._hi = (config.table_speed_range_rad_s[1], min(config.wob_range_n[1], self.wob_max))
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        if self._map is None:
+            raise RuntimeError(f"{self.name}: call reset(n_envs, config) before act()")
+        obs = np.asarray(obs, dtype=float)
+        new_episode = obs[:, self._i_time] <= 0.0
+        self._speed[new_episode] = self.start[0]
+        self._wob[new_episode] = self.start[1]
+        self._calm[new_episode] = 0
+        mean = np.maximum(np.abs(obs[:, self._i_mean]), 1e-6)
+        swing = (obs[:, self._i_peak] - obs[:, self._i_min]) / (2.0 * mean)
+        bad = (swing > self.threshold) & ~new_episode
+        self._speed[bad] += self.speed_step
+        self._wob[bad] -= self.wob_step
+        self._calm[bad] = 0
+        self._calm[~bad] += 1
+        creep = self._calm >= self.calm_steps
+        self._wob[creep] += self.wob_step
+        self._calm[creep] = 0
+        np.clip(self._speed, self._lo[0], self._hi[0], out=self._speed)
+        np.clip(self._wob, self._lo[1], self._hi[1], out=self._wob)
+        return self._map.to_action(self._speed, self._wob)

@@ -1,0 +1,16 @@
+DrillString-v0:
+  n_timesteps: 20000
+  policy: MlpPolicy
+  n_envs: 1
+  normalize: true
+  noise_type: normal
+  noise_std: 0.1
+  learning_rate: 1.0e-3
+  buffer_size: 100000
+  learning_starts: 1000
+  batch_size: 256
+  gamma: 0.98
+  train_freq: 1
+  gradient_steps: 1
+  policy_kwargs:
+    net_arch: [64, 64]

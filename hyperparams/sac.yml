@@ -1,0 +1,15 @@
+DrillString-v0:
+  n_timesteps: 20000
+  policy: MlpPolicy
+  n_envs: 1
+  normalize: true
+  learning_rate: 3.0e-4
+  buffer_size: 100000
+  learning_starts: 1000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 1
+  gradient_steps: 1
+  policy_kwargs:
+    net_arch: [64, 64]
