@@ -1,0 +1,43 @@
+"""Speed of DrillString-v0: env steps per second (prints figures; not a test).
+
+    .venv/bin/python benchmarks/bench_env.py [--seconds 5]
+
+* one env through ``gymnasium.make`` (all default wrappers), random actions, 1 s interval;
+* the vector env (``make_vec``, vector_entry_point) with 64 scenarios, one compiled call per step.
+Targets: >= 1,000 steps/s (single) and >= 10,000 env steps/s (vector, 64) on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+import gymnasium as gym
+from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
+
+import drill_env  # noqa: F401  (registers DrillString-v0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=5.0, help="duration of each benchmark, s")
+    ap.add_argument("--num-envs", type=int, default=64)
+    args = ap.parse_args()
+    print(f"cores: {os.cpu_count()}")
+    env = gym.make("DrillString-v0")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())  # compile / warm caches outside the timing
+    sps = benchmark_step(env, target_duration=args.seconds, seed=0)
+    print(f"single env (gymnasium.make, 1 s interval = 1000 substeps): {sps:,.0f} steps/s (target >= 1,000)")
+    env.close()
+    for mode in ("surface", "downhole"):
+        venv = gym.make_vec(
+            "DrillString-v0", num_envs=args.num_envs, vectorization_mode="vector_entry_point", observation_mode=mode
+        )
+        vsps = benchmark_vector_step(venv, target_duration=args.seconds, seed=0)
+        print(f"vector env ({args.num_envs} scenarios, {mode}): {vsps:,.0f} env steps/s (target >= 10,000)")
+        venv.close()
+
+
+if __name__ == "__main__":
+    main()
