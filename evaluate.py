@@ -7,13 +7,20 @@ Modes (one per run; argparse):
   and PNG figures to ``--out`` (default ``reports/paper``). The studies and the claim
   verdicts are in :mod:`drill_env.paper`, the figures in :mod:`drill_env.plots`.
 
+* ``--policies``: every policy on the same seeded DrillString-v0 scenarios: the paper's
+  heuristics (higher RPM, higher WOB, both), the stick-slip mitigation rule, soft-speed
+  (PI) top-drive control at the nominal setpoints, and each SB3 run given with ``--model``
+  (a ``train.py`` run folder). Writes ``report.md``, ``results.json``, ``episodes.csv`` and
+  PNG figures to ``--out`` (default ``reports/policies``). See :mod:`agents.evaluation`.
+
 Run without a mode, it prints the available modes and exits with status 2 (it does not
-guess a mode; a later ``--policies`` mode will sit beside ``--paper``).
+guess a mode).
 
 Examples::
 
     python evaluate.py --paper --out reports/paper
     python evaluate.py --paper --quick --out /tmp/paper_quick   # short runs for CI; not the report's numbers
+    python evaluate.py --policies --model logs/ppo/DrillString-v0_1 --episodes 16 --out reports/policies
 
 Every output is written to a temp file in the output folder and renamed into place, so no
 asked-for file is ever left half-written. Runs are deterministic; ``--seed`` is accepted
@@ -52,11 +59,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     modes = ap.add_mutually_exclusive_group()
     modes.add_argument("--paper", action="store_true", help="paper reproduction: report.md, results.json, PNG figures")
+    modes.add_argument("--policies", action="store_true", help="policy comparison on the same seeded env scenarios")
+    ap.add_argument("--model", action="append", default=[], metavar="RUN_DIR",
+                    help="--policies: a train.py run folder to include (repeatable)")
+    ap.add_argument("--episodes", type=int, default=16,
+                    help="--policies: seeded random scenarios per policy, besides the named paper cases (default 16)")
+    ap.add_argument("--env-kwargs", nargs="*", default=None, metavar="KEY:VALUE",
+                    help="--policies: env keywords, e.g. episode_s:120 observation_mode:'downhole'")
     ap.add_argument("--out", default=None, help="output folder (created if missing; default reports/<mode>)")
     ap.add_argument("--quick", action="store_true",
                     help="short runs and 3-point sweeps for tests/CI; its numbers are NOT the report's")
     ap.add_argument("--dt", type=_step, default=1e-3, help="fixed integration step, s, in [1e-5, 0.01] (default 1e-3)")
-    ap.add_argument("--seed", type=int, default=None, help="accepted and ignored: every run is deterministic")
+    ap.add_argument("--seed", type=int, default=None,
+                    help="--policies: scenario seed (default 0); --paper: accepted and ignored (deterministic)")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     return ap
 
@@ -128,15 +143,66 @@ def run_paper(out: str, quick: bool, dt_s: float, progress: bool) -> dict[str, i
     return results["claim_counts"]
 
 
+def run_policies(out: str, models: Sequence[str], episodes: int, seed: int, env_kwargs: dict, progress: bool,
+                 quick: bool) -> dict:
+    """Run the policy comparison into ``out``; return the results dict."""
+    from agents import evaluation as ev
+    from agents.controllers import StickSlipMitigation
+    from agents.heuristics import ConstantSetpoints, paper_heuristics
+    from agents.sb3 import SB3Policy
+
+    specs = [ev.PolicySpec(p) for p in paper_heuristics()]
+    specs.append(ev.PolicySpec(StickSlipMitigation()))
+    specs.append(ev.PolicySpec(ConstantSetpoints(math.pi, 40e3, "soft_speed_nominal"), {"top_drive_mode": "pi"}))
+    notes = ["`soft_speed_nominal` holds the nominal setpoints (pi rad/s, 40 kN) with the PI top drive "
+             "(`top_drive_mode='pi'`, docs/model.md Eq. M14) instead of the paper's ideal rotary table."]
+    for i, run_dir in enumerate(models):
+        pol = SB3Policy.load(run_dir)
+        label = f"{pol.name}_{os.path.basename(os.path.normpath(run_dir))}" if len(models) > 1 else pol.name
+        kw = {k: v for k, v in pol.env_kwargs.items() if k not in env_kwargs}
+        specs.append(ev.PolicySpec(pol, kw, label=label))
+        notes.append(f"`{label}` is the SB3 model of `{run_dir}` (deterministic actions, saved VecNormalize "
+                     f"statistics, env keywords of its training `{pol.env_kwargs}`; policy {i + 1} of {len(models)}).")
+    named = {} if quick else ev.NAMED_CASES
+    results = ev.compare(specs, env_kwargs, seed=seed, n_random=episodes, named=named, progress=progress)
+    trajs = {}
+    if not quick:
+        case = "table4_6000m"
+        trajs[case] = {s.name: ev.record_case(s, env_kwargs, ev.NAMED_CASES[case], seed) for s in specs}
+    if quick:
+        notes.append("QUICK mode: short episodes, no named cases; not the report's numbers.")
+    return ev.write_report(results, out, specs, env_kwargs, seed, episodes, trajs, notes)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the process exit status."""
     ap = build_parser()
     args = ap.parse_args(argv)
-    if not args.paper:
+    if not (args.paper or args.policies):
         ap.print_usage(sys.stderr)
-        print("evaluate.py: choose a mode: --paper (the paper reproduction report). "
+        print("evaluate.py: choose a mode: --paper (the paper reproduction report) or --policies (policy comparison). "
               "Example: python evaluate.py --paper --out reports/paper", file=sys.stderr)
         return 2
+    if args.policies:
+        from train import parse_kv
+
+        if args.episodes < 0:
+            ap.error(f"--episodes must be >= 0, got {args.episodes}")
+        try:
+            env_kwargs = parse_kv(args.env_kwargs, "--env-kwargs")
+            if args.quick:
+                env_kwargs.setdefault("episode_s", 20.0)
+            out = _out_dir(ap, args.out, os.path.join("reports", "policies"))
+            data = run_policies(out, args.model, args.episodes, args.seed or 0, env_kwargs,
+                                progress=not args.no_progress, quick=args.quick)
+        except ValueError as e:
+            print(f"evaluate.py: error: {e}", file=sys.stderr)
+            return 2
+        best = max(data["summary_random"].items(), key=lambda kv: kv[1]["return"]["mean"] or -math.inf)[0] \
+            if data["summary_random"] else "n/a"
+        print(f"policy comparison: {len(data['policies'])} policies; highest mean return on the seeded scenarios: "
+              f"{best} -> {os.path.join(out, 'report.md')}")
+        return 0
     out = _out_dir(ap, args.out, os.path.join("reports", "paper"))
     try:
         counts = run_paper(out, quick=args.quick, dt_s=args.dt, progress=not args.no_progress)

@@ -34,6 +34,8 @@ class StickSlipMitigation:
     """
 
     name = "stick_slip_mitigation"
+    description = ("raises the table speed and eases the WOB while the surface torque swings, "
+                   "creeps the WOB back up when calm (surface measurements only).")
 
     def __init__(
         self,

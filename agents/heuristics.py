@@ -29,12 +29,15 @@ class ConstantSetpoints:
         name: label in reports.
     """
 
-    def __init__(self, table_speed_rad_s: float, wob_n: float, name: str | None = None) -> None:
+    def __init__(self, table_speed_rad_s: float, wob_n: float, name: str | None = None, description: str | None = None) -> None:
         if not (math.isfinite(table_speed_rad_s) and math.isfinite(wob_n)):
             raise ValueError("table_speed_rad_s and wob_n must be finite")
         self.table_speed_rad_s = float(table_speed_rad_s)
         self.wob_n = float(wob_n)
         self.name = name or f"constant({table_speed_rad_s:.2f} rad/s, {wob_n / 1e3:.0f} kN)"
+        self.description = description or (
+            f"holds {table_speed_rad_s:.3g} rad/s and {wob_n / 1e3:.0f} kN for the whole episode."
+        )
         self._action: np.ndarray | None = None
         self._n = 0
 
@@ -57,10 +60,11 @@ def paper_heuristics() -> list[ConstantSetpoints]:
     * ``higher_rpm_and_wob``: both at the top, the paper's conclusion (Sec. 7).
     """
     return [
-        ConstantSetpoints(math.pi, 40e3, "nominal"),
-        ConstantSetpoints(7 * math.pi / 3, 40e3, "higher_rpm"),
-        ConstantSetpoints(math.pi, 70e3, "higher_wob"),
-        ConstantSetpoints(7 * math.pi / 3, 70e3, "higher_rpm_and_wob"),
+        ConstantSetpoints(math.pi, 40e3, "nominal", "Table 4's operating point, pi rad/s and 40 kN, held."),
+        ConstantSetpoints(7 * math.pi / 3, 40e3, "higher_rpm", "the paper's top speed, 7 pi/3 rad/s, at 40 kN (Sec. 5)."),
+        ConstantSetpoints(math.pi, 70e3, "higher_wob", "the paper's top WOB, 70 kN, at pi rad/s (Sec. 6.1)."),
+        ConstantSetpoints(7 * math.pi / 3, 70e3, "higher_rpm_and_wob",
+                          "both at the top, 7 pi/3 rad/s and 70 kN: the paper's conclusion (Sec. 7)."),
     ]
 
 

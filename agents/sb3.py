@@ -53,6 +53,7 @@ class SB3Policy:
         self.epsilon = float(epsilon)
         self.name = name
         self.env_kwargs = dict(env_kwargs or {})
+        self.description = "a trained Stable-Baselines3 model, deterministic actions."
 
     @classmethod
     def load(cls, run_dir: str | Path, name: str | None = None, best: bool = False) -> SB3Policy:

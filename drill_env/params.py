@@ -265,8 +265,10 @@ class TopDriveParams:
         max_acceleration_rad_s2: speed-setpoint rate limit, rad/s^2 (inf: none).
         wob_rate_n_s: WOB-setpoint rate limit, N/s (inf: none).
         inertia_kg_m2: top-drive inertia (mode "pi"), kg m^2.
-        kp_n_m_s: proportional gain of the speed loop, N m s/rad.
-        ki_n_m: integral gain of the speed loop, N m/rad.
+        kp_n_m_s: proportional gain of the speed loop, N m s/rad. Default 370, the torsional
+            impedance J sqrt(G rho) of the "5 b" pipe (soft-speed tuning, model notes Sec. 8).
+        ki_n_m: integral gain of the speed loop, N m/rad. Default 800 ~ J_td (2 pi 0.1 Hz)^2,
+            which puts the loop's corner near the stick-slip frequencies of long strings.
         max_torque_n_m: motor torque limit (mode "pi"), N m.
     """
 
@@ -275,7 +277,7 @@ class TopDriveParams:
     wob_rate_n_s: float = math.inf
     inertia_kg_m2: float = 2000.0
     kp_n_m_s: float = 370.0
-    ki_n_m: float = 100.0
+    ki_n_m: float = 800.0
     max_torque_n_m: float = 60000.0
 
     def __post_init__(self) -> None:

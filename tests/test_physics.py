@@ -158,3 +158,19 @@ def test_stick_slip_from_rest_and_suppression_at_high_speed():
     # the spectral peak is the stick-slip frequency or its harmonic
     ratio = s.spectral_frequency_hz / s.frequency_hz
     assert min(abs(ratio - k) for k in (1, 2, 3)) < 0.1
+
+
+@pytest.mark.parametrize("length_m", [2000.0, 6000.0])
+def test_soft_speed_top_drive_cures_the_stick_slip_of_a_stiff_one(length_m):
+    """Soft-speed: a PI top drive tuned to the string's impedance absorbs the torsional wave;
+    a stiff speed loop behaves as the paper's ideal rotary table (model notes Section 8)."""
+    op = OperatingPoint(40e3, math.pi)
+    base = ModelParams.paper(length_m)
+    z = base.derived().torsional_impedance_n_m_s_rad
+    ideal = de.summarize(simulate(base, op, duration_s=300.0))
+    stiff = de.summarize(simulate(base.with_(mode="pi", kp_n_m_s=20 * z, ki_n_m=1e5), op, duration_s=300.0))
+    soft = de.summarize(simulate(base.with_(mode="pi", kp_n_m_s=z), op, duration_s=300.0))
+    assert ideal.stuck_fraction > 0.2 and stiff.stuck_fraction > 0.2
+    assert stiff.frequency_hz == pytest.approx(ideal.frequency_hz, rel=0.02)
+    assert soft.stuck_fraction == 0.0 and soft.ssi < 0.5
+    assert soft.rop_m_h == pytest.approx(ideal.rop_m_h, rel=0.05)  # same mean speed and WOB: same ROP

@@ -1,0 +1,323 @@
+"""Compare policies on the same DrillString-v0 scenarios: metrics, report, figures.
+
+Every policy drives the same scenarios, drawn from fixed seeds (``n_random`` scenarios from the
+env's own distribution with ``reset(seed=seed)``) plus named cases fixed by reset options
+(the paper's Table 2 and Table 3 and the 6000 m stick-slip case of Table 4). One batched
+vector env steps all scenarios of a policy together; per-episode metrics are the env's
+episode metrics at the episode's last step (``info``), so policies are judged by the same
+code that defines the reward.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+import drill_env  # noqa: F401  (registers DrillString-v0)
+from drill_env.envs.config import PAPER_CASES
+from drill_env.envs.wrappers import RecordTrajectory
+from drill_env.paper import write_text_atomic
+from drill_env.plots import save_figure
+
+from .base import Policy
+
+__all__ = ["EpisodeResult", "PolicySpec", "NAMED_CASES", "METRICS", "evaluate_policy", "compare", "write_report"]
+
+NAMED_CASES: dict[str, dict[str, Any]] = {
+    "table7_1000m": {**PAPER_CASES["table3"], "length_m": 1000.0, "wob_n": 10e3, "table_speed_rad_s": 4 * math.pi / 3},
+    "table2_4000m": dict(PAPER_CASES["table2"]),
+    "table4_6000m": {**PAPER_CASES["table2"], "length_m": 6000.0, "wob_n": 40e3, "table_speed_rad_s": math.pi},
+}
+"""Named scenarios (reset options; Table 1 rock, "5 b" pipe, start from rest): a short, a medium
+and a long string, each starting at one of the paper's operating points: Table 7's 1000 m at
+10 kN and 4 pi/3 rad/s (bounce study), Table 2's 4000 m at 40 kN and pi/3 rad/s, Table 4's
+6000 m at 40 kN and pi rad/s (stick-slip studies). Policies choose the setpoints from there
+on (within the env's rate limits), so a case fixes the string, the rock and the start."""
+
+METRICS: tuple[tuple[str, str, bool], ...] = (
+    ("return", "episode return", True),
+    ("stuck_fraction", "fraction of time stuck", False),
+    ("ssi", "stick-slip severity (SSI)", False),
+    ("stick_slip_frequency_hz", "stick-slip frequency (Hz)", False),
+    ("bounce_area_m_s", "bounce area (m s)", False),
+    ("rop_m_h", "rate of penetration (m/h)", True),
+    ("mse_mpa", "mechanical specific energy (MPa)", False),
+)
+"""(key, label, higher_is_better) of the metrics compared."""
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """A policy and the env keywords it runs with (e.g. ``top_drive_mode="pi"`` for soft-speed)."""
+
+    policy: Policy
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    label: str | None = None
+
+    @property
+    def name(self) -> str:
+        return self.label or self.policy.name
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """One policy on one scenario."""
+
+    policy: str
+    scenario: str
+    metrics: dict[str, float]
+    termination_reason: str
+
+
+def _final_metrics(info: dict[str, Any], i: int, ret: float) -> dict[str, float]:
+    mse = float(info["mse_pa"][i])
+    return {
+        "return": float(ret),
+        "stuck_fraction": float(info["stuck_fraction"][i]),
+        "ssi": float(info["ssi"][i]),
+        "stick_slip_frequency_hz": float(info["stick_slip_frequency_hz"][i]),
+        "bounce_area_m_s": float(info["bounce_area_m_s"][i]),
+        "rop_m_h": float(info["rop_m_h"][i]),
+        "mse_mpa": mse / 1e6 if math.isfinite(mse) else math.nan,
+        "mean_bit_speed_rad_s": float(info["mean_bit_speed_rad_s"][i]),
+        "drilled_m": float(info["drilled_m"][i]),
+    }
+
+
+def _run_batch(spec: PolicySpec, env_kwargs: dict[str, Any], reset: Callable[[gym.vector.VectorEnv], np.ndarray],
+               n: int) -> tuple[list[dict[str, float]], list[str]]:
+    """Run one episode in each of the ``n`` sub-envs; return metrics and termination reasons."""
+    kw = {**env_kwargs, **spec.env_kwargs}
+    venv = gym.make_vec("DrillString-v0", num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    try:
+        obs = reset(venv)
+        spec.policy.reset(n, venv.unwrapped.config if hasattr(venv, "unwrapped") else venv.config)
+        live = np.ones(n, dtype=bool)
+        ret = np.zeros(n)
+        out: list[dict[str, float] | None] = [None] * n
+        reasons = [""] * n
+        while live.any():
+            action = spec.policy.act(obs)
+            obs, reward, term, trunc, info = venv.step(action)
+            ret += np.where(live, reward, 0.0)
+            done = live & (term | trunc)
+            for i in np.flatnonzero(done):
+                out[i] = _final_metrics(info, i, ret[i])
+                reasons[i] = str(info["termination_reason"][i])
+            live &= ~done
+        return [m for m in out if m is not None], reasons
+    finally:
+        venv.close()
+
+
+def evaluate_policy(spec: PolicySpec, env_kwargs: dict[str, Any], seed: int, n_random: int,
+                    named: dict[str, dict[str, Any]]) -> list[EpisodeResult]:
+    """Episodes of one policy: ``n_random`` seeded scenarios plus the ``named`` cases."""
+    results: list[EpisodeResult] = []
+    if n_random > 0:
+        metrics, reasons = _run_batch(spec, env_kwargs, lambda v: v.reset(seed=seed)[0], n_random)
+        results += [EpisodeResult(spec.name, f"random_{seed + i}", m, r) for i, (m, r) in enumerate(zip(metrics, reasons))]
+    if named:
+        names = list(named)
+
+        def reset_named(v: Any) -> np.ndarray:
+            obs = np.zeros(v.observation_space.shape, dtype=np.float32)
+            for i, name in enumerate(names):
+                mask = np.zeros(len(names), dtype=bool)
+                mask[i] = True
+                o, _ = v.reset(seed=seed if i == 0 else None, options={**named[name], "reset_mask": mask})
+                obs[i] = o[i]
+            return obs
+
+        metrics, reasons = _run_batch(spec, env_kwargs, reset_named, len(names))
+        results += [EpisodeResult(spec.name, n, m, r) for n, m, r in zip(names, metrics, reasons)]
+    return results
+
+
+def record_case(spec: PolicySpec, env_kwargs: dict[str, Any], options: dict[str, Any], seed: int,
+                sample_dt_s: float = 0.02) -> drill_env.Trajectory:
+    """Full-resolution trajectory of one policy on one named case (for figures)."""
+    env = RecordTrajectory(gym.make("DrillString-v0", **{**env_kwargs, **spec.env_kwargs}), sample_dt_s=sample_dt_s)
+    try:
+        obs, _ = env.reset(seed=seed, options=options)
+        spec.policy.reset(1, env.unwrapped.config)
+        done = False
+        while not done:
+            obs, _, term, trunc, _ = env.step(spec.policy.act(obs[None, :])[0])
+            done = term or trunc
+        return env.trajectory
+    finally:
+        env.close()
+
+
+def compare(specs: Sequence[PolicySpec], env_kwargs: dict[str, Any] | None = None, seed: int = 0, n_random: int = 16,
+            named: dict[str, dict[str, Any]] | None = None, progress: bool = False) -> list[EpisodeResult]:
+    """Every policy on the same scenarios; returns all episode results."""
+    env_kwargs = dict(env_kwargs or {})
+    named = NAMED_CASES if named is None else named
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"policy names must be unique, got {names}")
+    it: Any = specs
+    if progress:
+        from tqdm import tqdm
+
+        it = tqdm(specs, desc="policies", unit="policy")
+    out: list[EpisodeResult] = []
+    for spec in it:
+        out += evaluate_policy(spec, env_kwargs, seed, n_random, named)
+    return out
+
+
+def summarize(results: Sequence[EpisodeResult], scenarios: Callable[[str], bool] = lambda s: True) -> dict[str, dict[str, Any]]:
+    """Per policy: mean, std and count of every metric over the selected scenarios."""
+    by: dict[str, list[EpisodeResult]] = {}
+    for r in results:
+        if scenarios(r.scenario):
+            by.setdefault(r.policy, []).append(r)
+    out: dict[str, dict[str, Any]] = {}
+    for pol, rs in by.items():
+        row: dict[str, Any] = {"episodes": len(rs), "failures": sum(r.termination_reason not in ("time_limit", "") for r in rs)}
+        for key, _, _ in METRICS:
+            v = np.array([r.metrics[key] for r in rs], dtype=float)
+            v = v[np.isfinite(v)]
+            row[key] = {"mean": float(v.mean()) if v.size else None, "std": float(v.std()) if v.size else None}
+        out[pol] = row
+    return out
+
+
+def _bar_figure(summary: dict[str, dict[str, Any]], path: str, title: str) -> str:
+    pols = list(summary)
+    fig = Figure(figsize=(12, 7), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, 4).ravel()
+    for ax, (key, label, better_high) in zip(axes, METRICS):
+        means = [summary[p][key]["mean"] or 0.0 for p in pols]
+        stds = [summary[p][key]["std"] or 0.0 for p in pols]
+        ax.bar(range(len(pols)), means, yerr=stds, color="tab:blue" if better_high else "tab:red", alpha=0.75)
+        ax.set_xticks(range(len(pols)), pols, rotation=60, ha="right", fontsize=7)
+        ax.set_title(f"{label} ({'higher' if better_high else 'lower'} is better)", fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    axes[-1].axis("off")
+    fig.suptitle(title)
+    return save_figure(fig, path)
+
+
+def _trajectory_figure(trajs: dict[str, drill_env.Trajectory], path: str, title: str) -> str:
+    fig = Figure(figsize=(12, 8), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
+    for name, tr in trajs.items():
+        (line,) = ax1.plot(tr.t_s, tr.bit_speed_rad_s, lw=0.7, label=name)
+        ax1.plot(tr.t_s, tr.table_speed_rad_s, lw=0.7, ls="--", color=line.get_color())
+        ax2.plot(tr.t_s, tr.x_m * 1e3, lw=0.5, color=line.get_color())
+        ax3.plot(tr.t_s, tr.wob_setpoint_n / 1e3, lw=0.8, color=line.get_color())
+    if trajs:
+        s0 = next(iter(trajs.values())).profile_amplitude_m
+        ax2.axhline(-s0 * 1e3, color="k", ls=":", lw=1, label="bounce threshold -s0")
+        ax2.legend(fontsize=7, loc="lower right")
+    ax1.set_ylabel("bit speed (rad/s)\n(dashed: table)")
+    ax2.set_ylabel("x (mm)")
+    ax3.set_ylabel("WOB setpoint (kN)")
+    ax3.set_xlabel("time (s)")
+    ax1.legend(fontsize=7, ncol=3, loc="upper right")
+    fig.suptitle(title)
+    return save_figure(fig, path)
+
+
+def _md_table(summary: dict[str, dict[str, Any]]) -> str:
+    head = "| policy | episodes | failures | " + " | ".join(label for _, label, _ in METRICS) + " |"
+    sep = "|" + "---|" * (3 + len(METRICS))
+    rows = []
+    for pol, row in summary.items():
+        cells = []
+        for key, _, _ in METRICS:
+            m = row[key]
+            cells.append("n/a" if m["mean"] is None else f"{m['mean']:.3g} ± {m['std']:.2g}")
+        rows.append(f"| {pol} | {row['episodes']} | {row['failures']} | " + " | ".join(cells) + " |")
+    return "\n".join([head, sep, *rows])
+
+
+def _best(summary: dict[str, dict[str, Any]], key: str, high: bool) -> str:
+    cands = [(row[key]["mean"], p) for p, row in summary.items() if row[key]["mean"] is not None]
+    if not cands:
+        return "n/a"
+    v, p = max(cands) if high else min(cands)
+    return f"{p} ({v:.3g})"
+
+
+def write_report(results: Sequence[EpisodeResult], out: str, specs: Sequence[PolicySpec], env_kwargs: dict[str, Any],
+                 seed: int, n_random: int, trajectories: dict[str, dict[str, drill_env.Trajectory]] | None = None,
+                 notes: Sequence[str] = ()) -> dict[str, Any]:
+    """Write report.md, results.json, episodes.csv and PNG figures into ``out``; return the JSON dict."""
+    import json
+
+    os.makedirs(out, exist_ok=True)
+    random_summary = summarize(results, lambda s: s.startswith("random_"))
+    named = sorted({r.scenario for r in results if not r.scenario.startswith("random_")})
+    named_summary = {n: summarize(results, lambda s, n=n: s == n) for n in named}
+    figs: dict[str, str] = {}
+    if random_summary:
+        figs["random"] = os.path.basename(_bar_figure(random_summary, os.path.join(out, "policies_random.png"),
+                                                      f"{n_random} seeded random scenarios (mean ± std)"))
+    for case, trajs in (trajectories or {}).items():
+        figs[f"traj_{case}"] = os.path.basename(_trajectory_figure(trajs, os.path.join(out, f"trajectories_{case}.png"),
+                                                                   f"{case}: bit speed, axial displacement, WOB per policy"))
+    # CSV of every episode
+    buf = io.StringIO()
+    keys = [k for k, _, _ in METRICS] + ["mean_bit_speed_rad_s", "drilled_m"]
+    w = csv.writer(buf)
+    w.writerow(["policy", "scenario", *keys, "termination_reason"])
+    for r in results:
+        w.writerow([r.policy, r.scenario, *[r.metrics[k] for k in keys], r.termination_reason])
+    write_text_atomic(os.path.join(out, "episodes.csv"), buf.getvalue())
+    data = {
+        "seed": seed,
+        "n_random": n_random,
+        "env_kwargs": env_kwargs,
+        "policies": {s.name: {"env_kwargs": s.env_kwargs} for s in specs},
+        "named_cases": {n: NAMED_CASES.get(n, {}) for n in named},
+        "summary_random": random_summary,
+        "summary_named": named_summary,
+        "episodes": [{"policy": r.policy, "scenario": r.scenario, "termination_reason": r.termination_reason,
+                      **{k: (v if math.isfinite(v) else None) for k, v in r.metrics.items()}} for r in results],
+        "figures": figs,
+    }
+    write_text_atomic(os.path.join(out, "results.json"), json.dumps(data, indent=1, allow_nan=False) + "\n")
+    lines = [
+        "# Policy comparison on DrillString-v0",
+        "",
+        f"Every policy drives the same scenarios: {n_random} drawn from the env's scenario distribution with seed "
+        f"{seed} (string length, Table 8 pipe, rock strength and friction, initial setpoints; start from rest), and the "
+        f"named cases {', '.join(named) or 'none'}. Env keywords: `{env_kwargs}`. Metrics are the env's episode metrics "
+        "(docs/env.md); `return` is the env's reward summed over the episode.",
+        "",
+    ]
+    if random_summary:
+        lines += ["## Seeded random scenarios", "", _md_table(random_summary), "",
+                  f"Highest return: **{_best(random_summary, 'return', True)}**; least time stuck: "
+                  f"{_best(random_summary, 'stuck_fraction', False)}; least bounce: "
+                  f"{_best(random_summary, 'bounce_area_m_s', False)}; fastest drilling: {_best(random_summary, 'rop_m_h', True)}.",
+                  "", f"![policies on random scenarios]({figs['random']})", ""]
+    for n in named:
+        lines += [f"## Case `{n}`", "", f"Options: `{NAMED_CASES.get(n, {})}`", "", _md_table(named_summary[n]), ""]
+        if f"traj_{n}" in figs:
+            lines += [f"![{n}]({figs[f'traj_{n}']})", ""]
+    lines += ["## Policies", ""]
+    for s in specs:
+        doc = getattr(s.policy, "description", "") or (type(s.policy).__doc__ or "").strip().split("\n")[0]
+        lines.append(f"- `{s.name}`: {doc} Env keywords: `{s.env_kwargs or {}}`.")
+    if notes:
+        lines += ["", "## Notes", "", *[f"- {n}" for n in notes]]
+    write_text_atomic(os.path.join(out, "report.md"), "\n".join(lines) + "\n")
+    return data

@@ -1,0 +1,60 @@
+"""Policy comparison (evaluate.py --policies): same scenarios for every policy, files written whole."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+import evaluate
+from agents import ConstantSetpoints
+from agents import evaluation as ev
+
+
+def test_policies_quick_mode_writes_a_complete_report(tmp_path):
+    out = tmp_path / "pol"
+    assert evaluate.main(["--policies", "--quick", "--episodes", "3", "--out", str(out), "--no-progress"]) == 0
+    data = json.loads((out / "results.json").read_text())
+    names = list(data["policies"])
+    assert {"nominal", "higher_rpm", "higher_wob", "higher_rpm_and_wob", "stick_slip_mitigation",
+            "soft_speed_nominal"} <= set(names)
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert len(rows) == 3 * len(names)
+    # every policy saw the same scenarios
+    by = {}
+    for r in rows:
+        by.setdefault(r["policy"], []).append(r["scenario"])
+    assert all(v == by[names[0]] for v in by.values())
+    report = (out / "report.md").read_text()
+    assert all(f"`{n}`" in report for n in names)
+    assert (out / "policies_random.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(out.glob(".*tmp"))
+
+
+def test_soft_speed_beats_the_ideal_table_on_a_long_string():
+    """Same setpoints, same 6000 m scenario from rest: the soft-speed top drive spends far less time stuck."""
+    named = {"table4_6000m": ev.NAMED_CASES["table4_6000m"]}
+    hold = ConstantSetpoints(math.pi, 40e3, "hold")
+    stiff = ev.evaluate_policy(ev.PolicySpec(hold), {}, seed=0, n_random=0, named=named)[0]
+    soft = ev.evaluate_policy(ev.PolicySpec(hold, {"top_drive_mode": "pi"}, label="soft"), {}, seed=0, n_random=0,
+                              named=named)[0]
+    assert stiff.metrics["stuck_fraction"] > 0.3
+    assert soft.metrics["stuck_fraction"] < 0.5 * stiff.metrics["stuck_fraction"]
+    assert soft.metrics["rop_m_h"] == pytest.approx(stiff.metrics["rop_m_h"], rel=0.1)
+
+
+def test_evaluation_is_deterministic_and_names_must_be_unique():
+    spec = ev.PolicySpec(ConstantSetpoints(2.0, 30e3, "a"))
+    r1 = ev.evaluate_policy(spec, {"episode_s": 10.0}, seed=3, n_random=2, named={})
+    r2 = ev.evaluate_policy(spec, {"episode_s": 10.0}, seed=3, n_random=2, named={})
+    assert [r.metrics for r in r1] == [r.metrics for r in r2]
+    with pytest.raises(ValueError, match="unique"):
+        ev.compare([spec, spec], {"episode_s": 10.0}, n_random=1, named={})
+
+
+def test_policies_mode_rejects_bad_input(tmp_path, capsys):
+    assert evaluate.main(["--policies", "--episodes", "1", "--out", str(tmp_path), "--model", str(tmp_path / "nope"),
+                          "--no-progress"]) == 2
+    assert "config.yml" in capsys.readouterr().err
