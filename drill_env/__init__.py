@@ -17,7 +17,7 @@ from .metrics import (
     stuck_fraction,
     summarize,
 )
-from .params import MudParams, ModelParams, OperatingPoint, RockBitParams, StringParams, TopDriveParams
+from .params import ModelParams, MudParams, OperatingPoint, RockBitParams, StringParams, TopDriveParams
 from .pipes import PIPE_NAMES, TABLE8
 from .simulator import DEFAULT_DT_S, BatchSimulator, SimulationError, Trajectory, simulate, steady_state
 
