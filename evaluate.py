@@ -38,6 +38,7 @@ import time
 from collections.abc import Sequence
 
 from drill_env import paper, plots
+from drill_env.io import write_text_atomic
 from drill_env.simulator import SimulationError
 
 
@@ -138,8 +139,8 @@ def run_paper(out: str, quick: bool, dt_s: float, progress: bool) -> dict[str, i
     results["claim_counts"] = paper.claim_counts(claims)
     results["runtime_s"] = runtime
     results["figures"] = figs
-    paper.write_text_atomic(os.path.join(out, "results.json"), json.dumps(results, indent=1, allow_nan=False) + "\n")
-    paper.write_text_atomic(os.path.join(out, "report.md"), paper.render_report(run.results, claims, figs, runtime))
+    write_text_atomic(os.path.join(out, "results.json"), json.dumps(results, indent=1, allow_nan=False) + "\n")
+    write_text_atomic(os.path.join(out, "report.md"), paper.render_report(run.results, claims, figs, runtime))
     return results["claim_counts"]
 
 

@@ -20,9 +20,7 @@ from __future__ import annotations
 import argparse
 import ast
 import json
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -32,6 +30,7 @@ import yaml
 
 import drill_env  # noqa: F401  (registers DrillString-v0)
 from agents.sb3 import ALGOS, algo_class
+from drill_env.io import atomic_output, write_text_atomic
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 _META_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std")
@@ -75,25 +74,16 @@ def next_run_dir(log_folder: Path, algo: str, env_id: str) -> Path:
     return base / f"{name}_{k}"
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
 def save_model_atomic(model: Any, path: Path) -> None:
-    """``model.save`` to a temporary zip, then rename to ``path`` (a .zip)."""
-    tmp = path.with_name(f".{path.stem}.tmp.zip")
-    model.save(str(tmp))
-    os.replace(tmp, path)
+    """``model.save`` to a temporary zip beside ``path``, then rename onto it."""
+    with atomic_output(path, suffix=".zip") as tmp:
+        model.save(tmp)
 
 
 def save_vecnormalize_atomic(venv: Any, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    venv.save(str(tmp))
-    os.replace(tmp, path)
+    """``VecNormalize.save`` through a temporary file and a rename."""
+    with atomic_output(path) as tmp:
+        venv.save(tmp)
 
 
 def make_envs(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any], vec_env: str, monitor_dir: Path | None):
@@ -144,7 +134,7 @@ def train(args: argparse.Namespace) -> Path:
         "hyperparams": algo_kwargs,
         "command": " ".join(sys.argv),
     }
-    atomic_write_text(run_dir / "config.yml", yaml.safe_dump(config, sort_keys=False))
+    write_text_atomic(run_dir / "config.yml", yaml.safe_dump(config, sort_keys=False))
 
     venv = make_envs(args.env, n_envs, args.seed, env_kwargs, args.vec_env, run_dir / "monitor")
     eval_env = make_envs(args.env, 1, args.seed + 10_000, env_kwargs, "dummy", None)
@@ -172,7 +162,7 @@ def train(args: argparse.Namespace) -> Path:
     if normalize:
         save_vecnormalize_atomic(venv, run_dir / "vecnormalize.pkl")
     summary = {"n_timesteps": n_timesteps, "wall_s": wall, "steps_per_s": n_timesteps / wall}
-    atomic_write_text(run_dir / "train_summary.json", json.dumps(summary, indent=2))
+    write_text_atomic(run_dir / "train_summary.json", json.dumps(summary, indent=2))
     venv.close()
     eval_env.close()
     print(f"trained {args.algo} for {n_timesteps} steps in {wall:.1f} s ({n_timesteps / wall:.0f} steps/s): {run_dir}")

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 import drill_env  # noqa: F401  (registers DrillString-v0)
 from drill_env.envs.config import PAPER_CASES
 from drill_env.envs.wrappers import RecordTrajectory
-from drill_env.paper import write_text_atomic
+from drill_env.io import write_text_atomic
 from drill_env.plots import save_figure
 
 from .base import Policy

@@ -1,5 +1,5 @@
 """The paper reproduction: every study of Sections 4-6 of the source paper, and a verdict
-on each of its checkable claims (``/work/shared/paper/claims.json``, embedded here).
+on each of its checkable claims (``shared/paper/claims.json``, shipped as ``drill_env/data/claims.json``).
 
 Pure functions, no file output (``evaluate.py`` writes the files, :mod:`drill_env.plots`
 draws the figures):
@@ -30,14 +30,15 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
+from importlib import resources
 from typing import Any
 
 import numpy as np
 from scipy.stats import spearmanr
 
+from .io import write_text_atomic
 from .metrics import summarize
 from .params import ModelParams, MudParams, OperatingPoint, RockBitParams, StringParams, TopDriveParams
 from .pipes import PIPE_NAMES
@@ -127,405 +128,25 @@ def speed_label(omega_rad_s: float) -> str:
 # Claims of the paper (a copy of claims.json's "claims" list, so a fresh clone is self-contained)
 # --------------------------------------------------------------------------------------------
 
-_CLAIMS_JSON = r'''
-[
- {
-  "id": "4.1-initial-stick",
-  "section": "4.1",
-  "conditions": {
-   "wob_n": 40000,
-   "length_m": 4000,
-   "table_speed_rad_s": 1.0472
-  },
-  "claim": "The bit does not rotate at first (bit speed ~0 for t < 2 s) while the string winds up, then slips.",
-  "value": 2.0,
-  "unit": "s"
- },
- {
-  "id": "4.1-repeated-sticks",
-  "section": "4.1",
-  "conditions": {
-   "wob_n": 40000,
-   "length_m": 4000,
-   "table_speed_rad_s": 1.0472
-  },
-  "claim": "After the first slip the bit sticks repeatedly (seven sticks in the window of Fig. 5): stick-slip.",
-  "value": 7,
-  "unit": "sticks"
- },
- {
-  "id": "4.1-bounded-limit-cycle",
-  "section": "4.1",
-  "conditions": {
-   "wob_n": 40000,
-   "length_m": 4000,
-   "table_speed_rad_s": 1.0472
-  },
-  "claim": "Over 600 s the torsional phase portrait is a bounded, periodic cycle touching bit speed 0; the twist neither grows nor decays."
- },
- {
-  "id": "4.2-bounce-max",
-  "section": "4.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 4000,
-   "table_speed_rad_s": 4.7124
-  },
-  "claim": "Axial displacement grows past the -1 mm threshold; its largest negative value is -7 mm, at t = 29.73 s.",
-  "value": -0.007,
-  "unit": "m"
- },
- {
-  "id": "5.1.1-stick-slip-all-lengths",
-  "section": "5.1.1",
-  "conditions": {
-   "wob_n": 40000,
-   "table_speed_rad_s": 3.1416,
-   "length_m": [
-    1000,
-    2000,
-    3000,
-    4000,
-    5000,
-    6000
-   ]
-  },
-  "claim": "Stable stick-slip at every length; the peak bit speed exceeds twice the table speed.",
-  "value": 2.0,
-  "unit": "peak bit speed / table speed"
- },
- {
-  "id": "5.1.1-frequency-6000m",
-  "section": "5.1.1",
-  "conditions": {
-   "wob_n": 40000,
-   "table_speed_rad_s": 3.1416,
-   "length_m": 6000
-  },
-  "claim": "Stick-slip frequency at 6000 m.",
-  "value": 0.078,
-  "unit": "Hz"
- },
- {
-  "id": "5.1.1-frequency-falls-with-length",
-  "section": "5.1.1",
-  "conditions": {
-   "wob_n": 40000,
-   "table_speed_rad_s": 3.1416,
-   "length_m": [
-    1000,
-    2000,
-    3000,
-    4000,
-    5000,
-    6000
-   ]
-  },
-  "claim": "Frequency falls as length grows, faster for short strings than for long ones (convex decline)."
- },
- {
-  "id": "5.1.2-stick-slip-all-speeds",
-  "section": "5.1.2",
-  "conditions": {
-   "wob_n": 40000,
-   "length_m": 7000,
-   "table_speed_rad_s": [
-    2.0944,
-    3.1416,
-    4.1888,
-    5.236,
-    6.2832,
-    7.3304
-   ]
-  },
-  "claim": "Stable stick-slip at every table speed from 2 pi/3 to 7 pi/3 rad/s."
- },
- {
-  "id": "5.1.2-frequency-falls-with-speed",
-  "section": "5.1.2",
-  "conditions": {
-   "wob_n": 40000,
-   "length_m": 7000,
-   "table_speed_rad_s": [
-    2.0944,
-    3.1416,
-    4.1888,
-    5.236,
-    6.2832,
-    7.3304
-   ]
-  },
-  "claim": "Stick-slip frequency falls as table speed rises."
- },
- {
-  "id": "5.2.1-no-bounce-1000m",
-  "section": "5.2.1",
-  "conditions": {
-   "wob_n": 10000,
-   "table_speed_rad_s": 1.0472,
-   "length_m": 1000
-  },
-  "claim": "No bounce at 1000 m; largest negative displacement -0.655 mm at t = 3.02 s.",
-  "value": -0.000655,
-  "unit": "m"
- },
- {
-  "id": "5.2.1-no-obvious-bounce-2000m",
-  "section": "5.2.1",
-  "conditions": {
-   "wob_n": 10000,
-   "table_speed_rad_s": 1.0472,
-   "length_m": 2000
-  },
-  "claim": "No obvious bounce at 2000 m, but a larger negative displacement than at 1000 m."
- },
- {
-  "id": "5.2.1-bounce-3000m",
-  "section": "5.2.1",
-  "conditions": {
-   "wob_n": 10000,
-   "table_speed_rad_s": 1.0472,
-   "length_m": 3000
-  },
-  "claim": "Bounce at 3000 m: largest negative displacement -2.5 mm.",
-  "value": -0.0025,
-  "unit": "m"
- },
- {
-  "id": "5.2.1-bounce-grows-with-length",
-  "section": "5.2.1",
-  "conditions": {
-   "wob_n": 10000,
-   "table_speed_rad_s": 1.0472,
-   "length_m": [
-    1000,
-    2000,
-    3000,
-    4000,
-    5000,
-    6000
-   ]
-  },
-  "claim": "At 4000 and 5000 m the threshold is exceeded; at 6000 m during most of the run; the largest negative displacement and the frequency and intensity of bounce grow with length, above all beyond 4000 m."
- },
- {
-  "id": "5.2.2-bounce-2pi3",
-  "section": "5.2.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": 2.0944
-  },
-  "claim": "Severe bounce: below the threshold most of the time, largest amplitude 10.5 mm at t = 85.187 s.",
-  "value": 0.0105,
-  "unit": "m"
- },
- {
-  "id": "5.2.2-bounce-pi-slightly-lower",
-  "section": "5.2.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": 3.1416
-  },
-  "claim": "At pi rad/s the amplitude is somewhat lower than at 2 pi/3, but only slightly."
- },
- {
-  "id": "5.2.2-min-amplitude-5pi3",
-  "section": "5.2.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": 5.236
-  },
-  "claim": "The smallest bounce amplitude of the sweep, 5.45 mm, is at 5 pi/3.",
-  "value": 0.00545,
-  "unit": "m"
- },
- {
-  "id": "5.2.2-max-4pi3",
-  "section": "5.2.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": 4.1888
-  },
-  "claim": "The largest displacement of the sweep, 16.1 mm, with bounce area 0.0731 m s, is at 4 pi/3.",
-  "value": 0.0731,
-  "unit": "m s"
- },
- {
-  "id": "5.2.2-area-drop-5pi3",
-  "section": "5.2.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": [
-    4.1888,
-    5.236,
-    6.2832
-   ]
-  },
-  "claim": "At 5 pi/3 the bounce area is 93 % lower than at 4 pi/3 and the largest displacement 66 % lower than at 2 pi.",
-  "value": 0.93,
-  "unit": "fractional area reduction"
- },
- {
-  "id": "5.2.2-higher-speed-less-bounce",
-  "section": "5.2.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": [
-    2.0944,
-    3.1416,
-    4.1888,
-    5.236,
-    6.2832,
-    7.3304
-   ]
-  },
-  "claim": "Overall, bounce intensity at higher table speed is lower than at lower speed."
- },
- {
-  "id": "6.1-frequency-falls-with-pipe-size",
-  "section": "6.1",
-  "conditions": {
-   "wob_n": 40000,
-   "table_speed_rad_s": 3.1416,
-   "length_m": 6000,
-   "pipe": "Table 8"
-  },
-  "claim": "Stick-slip frequency falls with larger pipe models."
- },
- {
-  "id": "6.1-upset-higher-frequency",
-  "section": "6.1",
-  "conditions": {
-   "wob_n": 40000,
-   "table_speed_rad_s": 3.1416,
-   "length_m": 6000,
-   "pipe": "Table 8"
-  },
-  "claim": "For the same size, the internal-external upset pipe ('b') gives a higher frequency than the ordinary one ('a')."
- },
- {
-  "id": "6.1-5b-vs-6-5/8b",
-  "section": "6.1",
-  "conditions": {
-   "wob_n": 40000,
-   "table_speed_rad_s": 3.1416,
-   "length_m": 6000,
-   "pipe": [
-    "5 b",
-    "6 5/8 b"
-   ]
-  },
-  "claim": "With 5 b the frequency is 35 % higher than with 6 5/8 b.",
-  "value": 0.35,
-  "unit": "fractional increase"
- },
- {
-  "id": "6.1-wob-frequency",
-  "section": "6.1",
-  "conditions": {
-   "table_speed_rad_s": 3.1416,
-   "length_m": 6000,
-   "wob_n": [
-    10000,
-    70000
-   ]
-  },
-  "claim": "The frequency at 70 kN is 12.5 % higher than at 10 kN (the text then says the frequency declines with WOB; the two statements disagree).",
-  "value": 0.125,
-  "unit": "fractional increase"
- },
- {
-  "id": "6.1-higher-wob-suppresses-stick-slip",
-  "section": "6.1",
-  "conditions": {
-   "table_speed_rad_s": 3.1416,
-   "length_m": 6000,
-   "wob_n": [
-    10000,
-    20000,
-    30000,
-    40000,
-    50000,
-    60000,
-    70000
-   ]
-  },
-  "claim": "Higher WOB suppresses stick-slip."
- },
- {
-  "id": "6.2-middle-pipes-less-bounce",
-  "section": "6.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": 7.3304,
-   "pipe": "Table 8"
-  },
-  "claim": "The biggest and smallest pipe models give the most severe bounce; the middle models of Table 8 suppress it.",
-  "conditions_note": "Section 6.2 says it uses the Table 4 parameters (40 kN, pi rad/s) and also takes 'the curve of Fig. 15(f)' (10 kN, 1000 m, 7 pi/3) as its example; the two disagree. State which you use."
- },
- {
-  "id": "6.2-ordinary-less-bounce",
-  "section": "6.2",
-  "conditions": {
-   "wob_n": 10000,
-   "length_m": 1000,
-   "table_speed_rad_s": 7.3304,
-   "pipe": "Table 8"
-  },
-  "claim": "Ordinary ('a') pipe gives much lower bounce intensity than upset ('b') pipe in most cases.",
-  "conditions_note": "Section 6.2 says it uses the Table 4 parameters (40 kN, pi rad/s) and also takes 'the curve of Fig. 15(f)' (10 kN, 1000 m, 7 pi/3) as its example; the two disagree. State which you use."
- },
- {
-  "id": "6.2-wob-bounce-area",
-  "section": "6.2",
-  "conditions": {
-   "length_m": 1000,
-   "table_speed_rad_s": 7.3304,
-   "wob_n": [
-    10000,
-    20000,
-    30000,
-    40000,
-    50000,
-    60000,
-    70000
-   ]
-  },
-  "claim": "Mean bounce area 0.023 m s for WOB 50-70 kN; 6.5 times greater for 10-40 kN.",
-  "value": 0.023,
-  "unit": "m s",
-  "conditions_note": "Section 6.2 says it uses the Table 4 parameters (40 kN, pi rad/s) and also takes 'the curve of Fig. 15(f)' (10 kN, 1000 m, 7 pi/3) as its example; the two disagree. State which you use."
- },
- {
-  "id": "7-speed-and-wob-suppress-both",
-  "section": "7",
-  "conditions": {},
-  "claim": "Raising table speed and WOB both lower stick-slip frequency and bounce intensity."
- }
-]'''
+
 
 
 def load_claims(path: str | os.PathLike[str] | None = None) -> list[dict[str, Any]]:
-    """The paper's claims: the embedded copy, or the ``claims`` list of a claims.json at ``path``.
+    """The paper's claims: the packaged copy (``drill_env/data/claims.json``), or the ``claims``
+    list of a claims.json at ``path``.
 
     Raises:
         ValueError: the file has no ``claims`` list or an entry lacks ``id``/``section``/``claim``.
     """
     if path is None:
-        claims = json.loads(_CLAIMS_JSON)
+        data = json.loads(resources.files("drill_env").joinpath("data", "claims.json").read_text(encoding="utf-8"))
+        path = "drill_env/data/claims.json"
     else:
         with open(path, encoding="utf-8") as fh:
             data = json.load(fh)
-        claims = data.get("claims") if isinstance(data, dict) else None
-        if not isinstance(claims, list):
-            raise ValueError(f"{path}: expected a JSON object with a 'claims' list")
+    claims = data.get("claims") if isinstance(data, dict) else None
+    if not isinstance(claims, list):
+        raise ValueError(f"{path}: expected a JSON object with a 'claims' list")
     for c in claims:
         for k in ("id", "section", "claim"):
             if not isinstance(c, dict) or k not in c:
@@ -1242,7 +863,7 @@ def _c_conclusion(res: dict[str, Any]) -> Verdict:
 
 
 def evaluate_claims(results: dict[str, Any], claims: list[dict[str, Any]] | None = None) -> list[dict[str, Any]]:
-    """One verdict per claim (every id of ``claims``, default the embedded claims.json).
+    """One verdict per claim (every id of ``claims``, default the packaged claims.json).
 
     Each entry: ``id``, ``section``, ``claim`` (the paper's statement), ``paper_value``,
     ``unit`` (of the paper value), ``model_value`` (a number where the claim has one, else a
@@ -1500,17 +1121,3 @@ def render_report(
     return "\n".join(out)
 
 
-def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` via a temp file in the same folder and ``os.replace``,
-    so a reader never sees a half-written file."""
-    path = os.fspath(path)
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=d)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -12,7 +12,6 @@ bounce area m s.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from typing import Any
 
@@ -20,6 +19,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .io import atomic_output
 from .simulator import Trajectory
 
 __all__ = [
@@ -43,16 +43,9 @@ def _new(w_in: float, h_in: float) -> Figure:
 def save_figure(fig: Figure, path: str | os.PathLike[str]) -> str:
     """Write ``fig`` as PNG to ``path`` atomically, clear the figure, return the path."""
     path = os.fspath(path)
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=d)
-    os.close(fd)
     try:
-        fig.savefig(tmp, format="png", dpi=_DPI)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=_DPI)
     finally:
         fig.clear()
     return path

@@ -128,6 +128,18 @@ _START_MODES = ("rest", "steady")
 _PERTURB_KEYS = ("twist_rad", "x_m", "bit_speed_rad_s", "axial_velocity_m_s")
 
 
+def _check_start(start: str, perturb: Mapping[str, float] | None) -> dict[str, float]:
+    """Validate the start mode and the perturbation offsets; return the offsets as a dict."""
+    if start not in _START_MODES:
+        raise ValueError(f"start must be one of {list(_START_MODES)}, got {start!r}")
+    perturb = dict(perturb or {})
+    for k, v in perturb.items():
+        if k not in _PERTURB_KEYS:
+            raise ValueError(f"perturb: unknown key {k!r}; valid keys: {list(_PERTURB_KEYS)}")
+        check_range(f"perturb[{k!r}]", v, -1e3, 1e3)
+    return perturb
+
+
 class BatchSimulator:
     """State, history and parameters of a batch of independent scenarios.
 
@@ -152,13 +164,7 @@ class BatchSimulator:
         if len(params) != len(ops) or len(params) == 0:
             raise ValueError(f"params and ops must be non-empty and of equal length, got {len(params)} and {len(ops)}")
         self.dt_s = check_range("dt_s", dt_s, 1e-6, 0.01, unit="s")
-        if start not in _START_MODES:
-            raise ValueError(f"start must be one of {list(_START_MODES)}, got {start!r}")
-        perturb = dict(perturb or {})
-        for k, v in perturb.items():
-            if k not in _PERTURB_KEYS:
-                raise ValueError(f"perturb: unknown key {k!r}; valid keys: {list(_PERTURB_KEYS)}")
-            check_range(f"perturb[{k!r}]", v, -1e3, 1e3)
+        perturb = _check_start(start, perturb)
         n = len(params)
         self.params = list(params)
         self.p = np.stack([pack_params(pp) for pp in params])
@@ -232,15 +238,9 @@ class BatchSimulator:
         """
         if not 0 <= b < self.n:
             raise ValueError(f"b must be in [0, {self.n - 1}], got {b}")
-        if start not in _START_MODES:
-            raise ValueError(f"start must be one of {list(_START_MODES)}, got {start!r}")
         if not isinstance(op, OperatingPoint):
             raise ValueError(f"op must be an OperatingPoint, got {type(op).__name__}")
-        perturb = dict(perturb or {})
-        for k, v in perturb.items():
-            if k not in _PERTURB_KEYS:
-                raise ValueError(f"perturb: unknown key {k!r}; valid keys: {list(_PERTURB_KEYS)}")
-            check_range(f"perturb[{k!r}]", v, -1e3, 1e3)
+        perturb = _check_start(start, perturb)
         self.params[b] = params
         self.p[b] = pack_params(params)
         self.state[b] = 0.0
