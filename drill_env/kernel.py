@@ -127,7 +127,9 @@ R_STUCK = 14
 R_SURF = 15
 N_REC = 16
 
-HIST_PAD = 8  # ring buffer length = samples per blade pass + HIST_PAD
+HIST_PAD = 8
+"""Spare history samples beyond one blade pass; the ring length is the next power of two."""
+  # ring buffer length = samples per blade pass + HIST_PAD
 
 
 H_Y = 0  # cut-surface depth, m
@@ -138,33 +140,45 @@ N_H = 2
 @njit(cache=True)
 def _hist_at(h, theta, dphi, field):
     """History ``field`` at bit angle ``theta`` (linear interpolation on the angle grid)."""
-    nb = h.shape[0]
+    mask = h.shape[0] - 1  # the ring length is a power of two
     q = theta / dphi
     k0 = math.floor(q)
     f = q - k0
-    i0 = int(k0) % nb
-    i1 = (int(k0) + 1) % nb
+    i0 = int(k0) & mask
+    i1 = (int(k0) + 1) & mask
     return h[i0, field] + f * (h[i1, field] - h[i0, field])
 
 
 @njit(cache=True)
-def _contact(p, x, v, phi, om):
+def _contact_sc(p, x, v, sin_a, cos_a, om):
     """Bit-rock contact (Eq. 4, unilateral): force F, wear-flat force w_f, chip u per blade.
 
+    ``sin_a``, ``cos_a``: sine and cosine of the profile phase n_bit phi.
     F = <k_R delta + c_R delta'>_+ while delta = x - s0 sin(n_bit phi) > 0, else 0;
     w_f = min(beta F, w_max), u = (F - w_f) / k_c (docs/model.md Eqs. M6-M8).
     """
-    arg = p[P_NBIT] * phi
-    delta = x - p[P_S0] * math.sin(arg)
+    delta = x - p[P_S0] * sin_a
     if delta <= 0.0:
         return 0.0, 0.0, 0.0
-    f = p[P_KR] * delta + p[P_CR] * (v - p[P_S0] * p[P_NBIT] * math.cos(arg) * om)
+    f = p[P_KR] * delta + p[P_CR] * (v - p[P_S0] * p[P_NBIT] * cos_a * om)
     if f <= 0.0:
         return 0.0, 0.0, 0.0
     wf = p[P_BETA] * f
     if wf > p[P_WFMAX]:
         wf = p[P_WFMAX]
     return f, wf, (f - wf) / p[P_KC]
+
+
+@njit(cache=True)
+def _rotate(sin_a, cos_a, delta, angle):
+    """sin and cos of (a + delta) from those of a: a short Taylor series of sin/cos(delta)
+    (relative error below 1e-10 for |delta| <= 0.3); beyond that, exact at ``angle`` = a + delta."""
+    if abs(delta) > 0.3:
+        return math.sin(angle), math.cos(angle)
+    d2 = delta * delta
+    cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)))
+    sd = delta * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 / 362880.0))))
+    return sin_a * cd + cos_a * sd, cos_a * cd - sin_a * sd
 
 
 @njit(cache=True)
@@ -177,10 +191,11 @@ def _torques(p, f, wf, d):
 
 
 @njit(cache=True)
-def _rhs(p, y, stuck, cut, dirn, om_set, wob):
+def _rhs(p, y, stuck, cut, dirn, om_set, wob, sin_a, cos_a):
     """Derivatives of y = (x, x', phi, phi', phi_rt, phi_rt', integral); also F, T_bit, d.
 
     ``stuck``: bit held (phi' = 0). ``cut``: bit turning into new rock (phi >= phi_max).
+    ``sin_a``, ``cos_a``: sine and cosine of the profile phase n_bit phi at this y.
     """
     x = y[0]
     v = y[1]
@@ -189,7 +204,7 @@ def _rhs(p, y, stuck, cut, dirn, om_set, wob):
     phirt = y[4]
     omrt = y[5]
     integ = y[6]
-    f, wf, u = _contact(p, x, v, phi, om)
+    f, wf, u = _contact_sc(p, x, v, sin_a, cos_a, 0.0 if stuck else om)
     # Eq. 6 with the hook load and a unilateral contact (docs/model.md Eq. M5)
     dv = (wob - p[P_KD] * (x - wob / p[P_KR]) - p[P_CD] * v - f) / p[P_MA]
     t_str = p[P_KTOR] * (phirt - phi)
@@ -228,7 +243,7 @@ def _write_history(p, st, h, phi0, y0, t0, phi1, y1, t1):
     Also keeps the running sum of the last blade pass of samples (hole depth, Eq. M12).
     """
     dphi = p[P_DPHI]
-    nb = h.shape[0]
+    mask = h.shape[0] - 1  # the ring length is a power of two
     m = int(round(2.0 * math.pi / p[P_NBL] / dphi))
     k = int(st[S_KLAST]) + 1
     kend = int(math.floor(phi1 / dphi))
@@ -239,10 +254,10 @@ def _write_history(p, st, h, phi0, y0, t0, phi1, y1, t1):
             g = 0.0
         elif g > 1.0:
             g = 1.0
-        j = k % nb
+        j = k & mask
         yk = y0 + g * (y1 - y0)
         # a blade never leaves the rock shallower than the surface it found one pass earlier
-        y_prev_pass = h[(k - m) % nb, H_Y]
+        y_prev_pass = h[(k - m) & mask, H_Y]
         if yk < y_prev_pass:
             yk = y_prev_pass
         st[S_YSUM] += yk - y_prev_pass
@@ -269,6 +284,11 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
     if stats[ST_TIME] == 0.0:
         stats[ST_DEPTH_START] = st[S_YSUM] / m_blade + st[S_X]
         stats[ST_SURF_START] = st[S_YSUM] / m_blade
+    nbit = p[P_NBIT]
+    # sine and cosine of the profile phase at the current angle: exact once per step, rotated
+    # by a series for the RK stages in between (four fewer transcendental pairs per step)
+    sa = math.sin(nbit * st[S_PHI])
+    ca = math.cos(nbit * st[S_PHI])
     for i in range(n_steps):
         if st[S_ERR] != 0.0:
             break
@@ -294,7 +314,7 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         dirn = st[S_DIR]
         if stuck:
             # breakaway test (Eq. M11): stay stuck while the string torque is within the static range
-            f0, wf0, u0 = _contact(p, y[0], y[1], y[2], 0.0)
+            f0, wf0, u0 = _contact_sc(p, y[0], y[1], sa, ca, 0.0)
             t_cut0, t_fr0 = _torques(p, f0, wf0, p[P_NBL] * u0)
             t_str = p[P_KTOR] * (y[4] - y[2])
             if t_str > p[P_STATIC] * (t_cut0 + t_fr0):
@@ -305,19 +325,22 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
                 dirn = -1.0
         om0 = y[3]
         cut = (not stuck) and (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and y[2] >= st[S_PHIMAX] - 1e-12
-        dy, f, tb, d = _rhs(p, y, stuck, cut, dirn, om_set, wob)
+        dy, f, tb, d = _rhs(p, y, stuck, cut, dirn, om_set, wob, sa, ca)
         for j in range(N_Y):
             k1[j] = dy[j]
             tmp[j] = y[j] + 0.5 * dt * dy[j]
-        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob)
+        s_k, c_k = _rotate(sa, ca, nbit * (tmp[2] - y[2]), nbit * tmp[2])
+        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob, s_k, c_k)
         for j in range(N_Y):
             k2[j] = dy[j]
             tmp[j] = y[j] + 0.5 * dt * dy[j]
-        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob)
+        s_k, c_k = _rotate(sa, ca, nbit * (tmp[2] - y[2]), nbit * tmp[2])
+        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob, s_k, c_k)
         for j in range(N_Y):
             k3[j] = dy[j]
             tmp[j] = y[j] + dt * dy[j]
-        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob)
+        s_k, c_k = _rotate(sa, ca, nbit * (tmp[2] - y[2]), nbit * tmp[2])
+        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob, s_k, c_k)
         for j in range(N_Y):
             y[j] += dt * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + dy[j]) / 6.0
         t_new = st[S_T] + dt
@@ -331,7 +354,9 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
                 stuck = True
         # cut surface and history, at accepted steps only
         phi_new = y[2]
-        f, wf, u = _contact(p, y[0], y[1], phi_new, y[3])
+        sa = math.sin(nbit * phi_new)
+        ca = math.cos(nbit * phi_new)
+        f, wf, u = _contact_sc(p, y[0], y[1], sa, ca, y[3])
         if phi_new > st[S_PHIMAX]:
             y_old = _hist_at(h, phi_new - two_pi_n, dphi_grid, H_Y)
             y_new = y_old + u
@@ -352,7 +377,6 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         x_rel = y[0]
         hole = st[S_YSUM] / m_blade
         depth = hole + x_rel
-        t_at = _hist_at(h, st[S_PHIMAX] - two_pi_n, dphi_grid, H_T)
         st[S_T] = t_new
         st[S_X] = y[0]
         st[S_V] = y[1]
@@ -366,7 +390,9 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         st[S_F] = f
         st[S_TB] = tb
         st[S_D] = d
-        st[S_TN] = t_new - t_at
+        recording = rec_every > 0 and (i + 1) % rec_every == 0
+        if recording or i == n_steps - 1:
+            st[S_TN] = t_new - _hist_at(h, st[S_PHIMAX] - two_pi_n, dphi_grid, H_T)
         # blow-up guard: never let NaN out
         if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[2]) and math.isfinite(y[3])):
             st[S_ERR] = 1.0
@@ -412,7 +438,7 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         stats[ST_SURF_ENERGY] += ts * y[5] * dt
         stats[ST_DEPTH_END] = depth
         stats[ST_SURF_END] = hole
-        if rec_every > 0 and (i + 1) % rec_every == 0:
+        if recording:
             r = (i + 1) // rec_every - 1
             if r < n_rec:
                 rec[r, R_T] = t_new
@@ -440,14 +466,6 @@ def advance_batch(params, state, hist, setpoints, n_steps, dt, stats, rec, rec_e
     ``rec`` has shape (batch, n_records, N_REC); pass ``rec_every = 0`` for no record.
     """
     for b in prange(params.shape[0]):
-        _advance_one(params[b], state[b], hist[b], setpoints[b, 0], setpoints[b, 1], n_steps, dt, stats[b], rec[b], rec_every)
-
-
-@njit(cache=True)
-def advance_batch_serial(params, state, hist, setpoints, n_steps, dt, stats, rec, rec_every):
-    """As :func:`advance_batch` on the calling thread only (no thread start-up per call:
-    the right choice for small batches, where waking the thread pool costs more than it saves)."""
-    for b in range(params.shape[0]):
         _advance_one(params[b], state[b], hist[b], setpoints[b, 0], setpoints[b, 1], n_steps, dt, stats[b], rec[b], rec_every)
 
 

@@ -35,8 +35,8 @@ HISTORY_SAMPLES_PER_BLADE = 256
 """History grid: samples of the cut surface per blade pass (2 pi / n rad)."""
 
 PARALLEL_MIN_BATCH = 8
-"""Batches at least this large run on numba's thread pool; smaller ones on the calling thread
-(measured on 2 cores: one scenario of 1000 steps took 0.28 ms serial, 6 ms through the pool)."""
+"""Batches at least this large use all of numba's threads; smaller ones one thread (measured on
+2 busy cores: one scenario of 1000 steps took 0.28 ms on one thread, 6 ms on two)."""
 
 
 class SimulationError(RuntimeError):
@@ -44,6 +44,12 @@ class SimulationError(RuntimeError):
 
 
 _ERRORS = {1: "the state became non-finite", 2: "runaway: |bit speed| > 1000 rad/s or |x| > 10 m"}
+
+
+def history_length() -> int:
+    """Ring-buffer length of the delay history: the next power of two above one blade pass
+    of samples plus ``kernel.HIST_PAD`` (a power of two makes the ring index a bit mask)."""
+    return 1 << (HISTORY_SAMPLES_PER_BLADE + K.HIST_PAD - 1).bit_length()
 
 
 def pack_params(params: ModelParams) -> np.ndarray:
@@ -168,7 +174,7 @@ class BatchSimulator:
         n = len(params)
         self.params = list(params)
         self.p = np.stack([pack_params(pp) for pp in params])
-        nb = HISTORY_SAMPLES_PER_BLADE + K.HIST_PAD
+        nb = history_length()
         self.state = np.zeros((n, K.N_STATE))
         self.hist = np.zeros((n, nb, K.N_H))
         self.setpoints = np.zeros((n, 2))
@@ -190,14 +196,14 @@ class BatchSimulator:
         # history: steady drilling before t = 0, cut surface S(theta) = d0 theta / (2 pi)
         nb = self.hist.shape[1]
         x0 = op.wob_n / pp.rock.rock_stiffness_n_m
-        for k in range(-(nb - 1), 1):
-            theta = k * dphi
-            self.hist[b, k % nb, K.H_Y] = ss.depth_of_cut_m * theta / (2 * math.pi)
-            self.hist[b, k % nb, K.H_T] = theta / om_hist
+        k = np.arange(-(nb - 1), 1)
+        theta = k * dphi
+        self.hist[b, k % nb, K.H_Y] = ss.depth_of_cut_m * theta / (2 * math.pi)
+        self.hist[b, k % nb, K.H_T] = theta / om_hist
         st[K.S_X] = x0
         st[K.S_Y] = 0.0
         m = HISTORY_SAMPLES_PER_BLADE
-        st[K.S_YSUM] = sum(self.hist[b, k % nb, K.H_Y] for k in range(-m + 1, 1))
+        st[K.S_YSUM] = float(np.sum(self.hist[b, k[-m:] % nb, K.H_Y]))
         st[K.S_D] = ss.depth_of_cut_m
         st[K.S_KLAST] = 0.0
         st[K.S_WOBSET] = op.wob_n
@@ -277,8 +283,13 @@ class BatchSimulator:
             K.reset_stats(self.stats)
         n_rec = n_steps // rec_every if rec_every > 0 else 0
         rec = np.zeros((self.n, max(n_rec, 1) if rec_every > 0 else 1, K.N_REC))
-        kernel = K.advance_batch if self.n >= PARALLEL_MIN_BATCH and numba.get_num_threads() > 1 else K.advance_batch_serial
-        kernel(self.p, self.state, self.hist, self.setpoints, n_steps, self.dt_s, self.stats, rec, int(rec_every))
+        threads = numba.get_num_threads()
+        if self.n < PARALLEL_MIN_BATCH and threads > 1:
+            numba.set_num_threads(1)  # per calling thread; restored below
+        try:
+            K.advance_batch(self.p, self.state, self.hist, self.setpoints, n_steps, self.dt_s, self.stats, rec, int(rec_every))
+        finally:
+            numba.set_num_threads(threads)
         if raise_on_error:
             self.check()
         return rec[:, :n_rec] if rec_every > 0 else None
