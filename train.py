@@ -29,11 +29,12 @@ import numpy as np
 import yaml
 
 import drill_env  # noqa: F401  (registers DrillString-v0)
-from agents.sb3 import ALGOS, algo_class
+from agents.sb3 import ALGOS, algo_class, batched_vec_env
 from drill_env.io import atomic_output, write_text_atomic
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 _META_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std")
+VEC_ENVS = ("batched", "dummy", "subproc")
 
 
 def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
@@ -87,12 +88,18 @@ def save_vecnormalize_atomic(venv: Any, path: Path) -> None:
 
 
 def make_envs(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any], vec_env: str, monitor_dir: Path | None):
-    """SB3 vectorised envs: ``dummy`` (in process) or ``subproc`` (one process per env)."""
+    """SB3 vectorised envs: ``batched`` (all envs in one compiled call), ``dummy`` (in process,
+    one env at a time) or ``subproc`` (one process per env)."""
     from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
 
-    if vec_env not in ("dummy", "subproc"):
-        raise ValueError(f"vec-env must be 'dummy' or 'subproc', got {vec_env!r}")
+    if vec_env not in VEC_ENVS:
+        raise ValueError(f"vec-env must be one of {list(VEC_ENVS)}, got {vec_env!r}")
+    if vec_env == "batched":
+        if env_id.split(":")[-1] != "DrillString-v0":
+            raise ValueError(f"vec-env 'batched' needs DrillString-v0, got {env_id!r}")
+        filename = str(monitor_dir / "monitor.csv") if monitor_dir else None
+        return VecMonitor(batched_vec_env(n_envs, seed, env_kwargs), filename=filename)
     # subprocess workers import nothing of ours: the module-qualified id registers the env there
     full_id = env_id if ":" in env_id else f"drill_env:{env_id}"
     cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
@@ -137,7 +144,8 @@ def train(args: argparse.Namespace) -> Path:
     write_text_atomic(run_dir / "config.yml", yaml.safe_dump(config, sort_keys=False))
 
     venv = make_envs(args.env, n_envs, args.seed, env_kwargs, args.vec_env, run_dir / "monitor")
-    eval_env = make_envs(args.env, 1, args.seed + 10_000, env_kwargs, "dummy", None)
+    # the eval env is wrapped like the training env (EvalCallback syncs VecNormalize through the wrappers)
+    eval_env = make_envs(args.env, 1, args.seed + 10_000, env_kwargs, "batched" if args.vec_env == "batched" else "dummy", None)
     if normalize:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=float(algo_kwargs.get("gamma", 0.99)))
         eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
@@ -177,7 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     ap.add_argument("-f", "--log-folder", default="logs", help="log folder (default logs)")
     ap.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: hyperparams file)")
-    ap.add_argument("--vec-env", default="dummy", choices=("dummy", "subproc"), help="SB3 VecEnv class")
+    ap.add_argument("--vec-env", default="batched", choices=VEC_ENVS,
+                    help="batched: every env in one compiled call (default); dummy / subproc: SB3's VecEnvs")
     ap.add_argument("--env-kwargs", nargs="*", help="env keywords as key:value (e.g. observation_mode:'downhole')")
     ap.add_argument("--hyperparams", nargs="*", help="hyperparameter overrides as key:value (e.g. learning_rate:1e-4)")
     ap.add_argument("--eval-freq", type=int, default=5000, help="evaluate every this many steps (default 5000)")

@@ -95,3 +95,67 @@ class SB3Policy:
             obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon), -self.clip_obs, self.clip_obs)
         action, _ = self.model.predict(obs.astype(np.float32), deterministic=True)
         return np.clip(np.asarray(action, dtype=np.float32).reshape(obs.shape[0], -1), -1.0, 1.0)
+
+
+def batched_vec_env(n_envs: int, seed: int = 0, env_kwargs: dict[str, Any] | None = None) -> Any:
+    """An SB3 ``VecEnv`` over the batched ``DrillString-v0`` vector env: all ``n_envs``
+    scenarios step in ONE compiled call (instead of one call per env in ``DummyVecEnv``).
+
+    SB3 semantics: a finished sub-env is reset within the same ``step_wait`` (its final
+    observation in ``infos[i]["terminal_observation"]``, ``"TimeLimit.truncated"`` set on
+    time-limit ends); wrap with ``VecMonitor`` for episode statistics.
+    """
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+    import drill_env  # noqa: F401  (registers DrillString-v0)
+
+    class _BatchedVecEnv(VecEnv):
+        def __init__(self) -> None:
+            self.venv = gym.make_vec("DrillString-v0", num_envs=n_envs, vectorization_mode="vector_entry_point",
+                                     **(env_kwargs or {}))
+            super().__init__(n_envs, self.venv.single_observation_space, self.venv.single_action_space)
+            self._seed: int | None = seed
+            self._actions: np.ndarray | None = None
+
+        def reset(self) -> np.ndarray:
+            obs, _ = self.venv.reset(seed=self._seed)
+            self._seed = None
+            return obs
+
+        def step_async(self, actions: np.ndarray) -> None:
+            self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, -1)
+
+        def step_wait(self):
+            obs, reward, term, trunc, _ = self.venv.step(self._actions)
+            done = term | trunc
+            infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+            if done.any():
+                for i in np.flatnonzero(done):
+                    infos[i]["terminal_observation"] = obs[i].copy()
+                    infos[i]["TimeLimit.truncated"] = bool(trunc[i] and not term[i])
+                new_obs, _ = self.venv.reset(options={"reset_mask": done})
+                obs = obs.copy()
+                obs[done] = new_obs[done]
+            return obs, reward.astype(np.float32), done, infos
+
+        def close(self) -> None:
+            self.venv.close()
+
+        def seed(self, seed: int | None = None) -> list[int | None]:
+            self._seed = seed
+            return [None if seed is None else seed + i for i in range(self.num_envs)]
+
+        def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+            return [getattr(self.venv, attr_name)] * len(self._get_indices(indices))
+
+        def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+            setattr(self.venv, attr_name, value)
+
+        def env_method(self, method_name: str, *args: Any, indices: Any = None, **kwargs: Any) -> list[Any]:
+            return [getattr(self.venv, method_name)(*args, **kwargs)] * len(self._get_indices(indices))
+
+        def env_is_wrapped(self, wrapper_class: Any, indices: Any = None) -> list[bool]:
+            return [False] * len(self._get_indices(indices))
+
+    return _BatchedVecEnv()

@@ -120,3 +120,30 @@ def test_train_rejects_bad_arguments(tmp_path):
         train.main(["-f", str(tmp_path), "--hyperparams", "learning_rate=3"])
     with pytest.raises(SystemExit, match="n-timesteps"):
         train.main(["-f", str(tmp_path), "-n", "0"])
+
+
+def test_batched_sb3_vec_env_follows_sb3_autoreset_semantics():
+    """One compiled call for all envs; done envs reset within the step, final obs in the info."""
+    from agents.sb3 import batched_vec_env
+
+    venv = batched_vec_env(3, seed=5, env_kwargs={"episode_s": 4.0})
+    ref = gym.make_vec("DrillString-v0", num_envs=3, vectorization_mode="vector_entry_point", episode_s=4.0)
+    obs = venv.reset()
+    ref_obs, _ = ref.reset(seed=5)
+    assert np.array_equal(obs, ref_obs)
+    a = np.zeros((3, 2), np.float32)
+    for t in range(4):
+        obs, rew, done, infos = venv.step(a)
+        ref_obs, ref_rew, term, trunc, _ = ref.step(a)
+        assert np.allclose(rew, ref_rew)
+        if t < 3:
+            assert not done.any() and np.array_equal(obs, ref_obs)
+    assert done.all()
+    for i in range(3):
+        assert np.array_equal(infos[i]["terminal_observation"], ref_obs[i])
+        assert infos[i]["TimeLimit.truncated"]
+    # the returned observation is a fresh episode's first observation (time fraction 0)
+    from agents import obs_index
+
+    assert np.all(obs[:, obs_index("surface", "time_fraction")] == 0.0)
+    venv.close()
