@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
 # ---- parameter indices -------------------------------------------------------------------
@@ -126,6 +125,9 @@ R_TS = 13
 R_STUCK = 14
 R_SURF = 15
 N_REC = 16
+
+N_SUB = 8
+"""Sub-steps of a step in which the bit-rock contact opens or closes (docs/model.md Sec. 10)."""
 
 HIST_PAD = 8
 """Spare history samples beyond one blade pass; the ring length is the next power of two."""
@@ -237,6 +239,43 @@ def _rhs(p, y, stuck, cut, dirn, om_set, wob, sin_a, cos_a):
 
 
 @njit(cache=True)
+def _axpy(y, h, k):
+    """y + h k for the 7-tuples of states and derivatives."""
+    return (y[0] + h * k[0], y[1] + h * k[1], y[2] + h * k[2], y[3] + h * k[3], y[4] + h * k[4],
+            y[5] + h * k[5], y[6] + h * k[6])
+
+
+@njit(cache=True)
+def _rk4(p, y, h, stuck, cut, dirn, om_set, wob, sa, ca):
+    """One classical RK4 step of length ``h`` (s) of the smooth dynamics from the state tuple
+    ``y``, the step's mode (stuck / cutting) held. ``sa``, ``ca``: sin and cos of n_bit phi at
+    the start. Returns the new state tuple and the bit force at the start of the step (N).
+    (Tuples, not arrays: values the compiler keeps in registers.)"""
+    nbit = p[P_NBIT]
+    k1, f_start, tb, d = _rhs(p, y, stuck, cut, dirn, om_set, wob, sa, ca)
+    y2 = _axpy(y, 0.5 * h, k1)
+    s_k, c_k = _rotate(sa, ca, nbit * (y2[2] - y[2]), nbit * y2[2])
+    k2 = _rhs(p, y2, stuck, cut, dirn, om_set, wob, s_k, c_k)[0]
+    y3 = _axpy(y, 0.5 * h, k2)
+    s_k, c_k = _rotate(sa, ca, nbit * (y3[2] - y[2]), nbit * y3[2])
+    k3 = _rhs(p, y3, stuck, cut, dirn, om_set, wob, s_k, c_k)[0]
+    y4 = _axpy(y, h, k3)
+    s_k, c_k = _rotate(sa, ca, nbit * (y4[2] - y[2]), nbit * y4[2])
+    k4 = _rhs(p, y4, stuck, cut, dirn, om_set, wob, s_k, c_k)[0]
+    h6 = h / 6.0
+    y_new = (
+        y[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+        y[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        y[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+        y[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+        y[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+        y[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+        y[6] + h6 * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
+    )
+    return y_new, f_start
+
+
+@njit(cache=True)
 def _write_history(p, st, h, phi0, y0, t0, phi1, y1, t1):
     """Write the grid samples of angle in (phi0, phi1], linear in the accepted step (Eq. M9).
 
@@ -274,11 +313,6 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
     two_pi_n = 2.0 * math.pi / p[P_NBL]
     s0 = p[P_S0]
     dphi_grid = p[P_DPHI]
-    y = np.empty(N_Y)
-    k1 = np.empty(N_Y)
-    k2 = np.empty(N_Y)
-    k3 = np.empty(N_Y)
-    tmp = np.empty(N_Y)
     n_rec = rec.shape[0]
     m_blade = round(two_pi_n / dphi_grid)
     if stats[ST_TIME] == 0.0:
@@ -303,13 +337,7 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
             st[S_OMRT] = st[S_OMSET]
         wob = st[S_WOBSET]
         om_set = st[S_OMSET]
-        y[0] = st[S_X]
-        y[1] = st[S_V]
-        y[2] = st[S_PHI]
-        y[3] = st[S_OM]
-        y[4] = st[S_PHIRT]
-        y[5] = st[S_OMRT]
-        y[6] = st[S_INT]
+        y = (st[S_X], st[S_V], st[S_PHI], st[S_OM], st[S_PHIRT], st[S_OMRT], st[S_INT])
         stuck = st[S_STUCK] != 0.0
         dirn = st[S_DIR]
         if stuck:
@@ -325,24 +353,22 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
                 dirn = -1.0
         om0 = y[3]
         cut = (not stuck) and (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and y[2] >= st[S_PHIMAX] - 1e-12
-        dy, f, tb, d = _rhs(p, y, stuck, cut, dirn, om_set, wob, sa, ca)
-        for j in range(N_Y):
-            k1[j] = dy[j]
-            tmp[j] = y[j] + 0.5 * dt * dy[j]
-        s_k, c_k = _rotate(sa, ca, nbit * (tmp[2] - y[2]), nbit * tmp[2])
-        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob, s_k, c_k)
-        for j in range(N_Y):
-            k2[j] = dy[j]
-            tmp[j] = y[j] + 0.5 * dt * dy[j]
-        s_k, c_k = _rotate(sa, ca, nbit * (tmp[2] - y[2]), nbit * tmp[2])
-        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob, s_k, c_k)
-        for j in range(N_Y):
-            k3[j] = dy[j]
-            tmp[j] = y[j] + dt * dy[j]
-        s_k, c_k = _rotate(sa, ca, nbit * (tmp[2] - y[2]), nbit * tmp[2])
-        dy, f, tb, d = _rhs(p, tmp, stuck, cut, dirn, om_set, wob, s_k, c_k)
-        for j in range(N_Y):
-            y[j] += dt * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + dy[j]) / 6.0
+        y_start = y
+        y, f_start = _rk4(p, y, dt, stuck, cut, dirn, om_set, wob, sa, ca)
+        sa = math.sin(nbit * y[2])
+        ca = math.cos(nbit * y[2])
+        f_end = _contact_sc(p, y[0], y[1], sa, ca, 0.0 if stuck else y[3])[0]
+        if (f_start > 0.0) != (f_end > 0.0):
+            # the contact opened or closed inside the step: the force has a kink there, which
+            # RK4 integrates to first order only; redo the step in N_SUB sub-steps
+            h_sub = dt / N_SUB
+            y = y_start
+            for _ in range(N_SUB):
+                sa = math.sin(nbit * y[2])
+                ca = math.cos(nbit * y[2])
+                y, f_sub = _rk4(p, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca)
+            sa = math.sin(nbit * y[2])
+            ca = math.cos(nbit * y[2])
         t_new = st[S_T] + dt
         # stick detection: a slip that reaches zero speed sticks (breakaway tested next step)
         onset = False
@@ -350,12 +376,10 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
             om1 = y[3]
             if (om0 > 0.0 and om1 <= 0.0) or (om0 < 0.0 and om1 >= 0.0) or (om0 == 0.0 and om1 * dirn < 0.0):
                 onset = om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)
-                y[3] = 0.0
+                y = (y[0], y[1], y[2], 0.0, y[4], y[5], y[6])
                 stuck = True
         # cut surface and history, at accepted steps only
         phi_new = y[2]
-        sa = math.sin(nbit * phi_new)
-        ca = math.cos(nbit * phi_new)
         f, wf, u = _contact_sc(p, y[0], y[1], sa, ca, y[3])
         if phi_new > st[S_PHIMAX]:
             y_old = _hist_at(h, phi_new - two_pi_n, dphi_grid, H_Y)

@@ -103,7 +103,7 @@ def test_stats_match_records():
 
 def test_blow_up_raises_simulation_error_not_nan():
     """An unstable step (rock far too stiff for dt) is reported, never returned as NaN."""
-    p = ModelParams.paper(1000).with_(rock_stiffness_n_m=1e11, rock_damping_n_s_m=0.0)
+    p = ModelParams.paper(1000).with_(rock_stiffness_n_m=1e12, rock_damping_n_s_m=0.0)
     with pytest.raises(SimulationError, match="dt_s"):
         simulate(p, OperatingPoint(40e3, math.pi), duration_s=5.0, dt_s=0.01)
     sim = BatchSimulator([p, ModelParams.paper(1000)], [OperatingPoint(40e3, math.pi)] * 2, dt_s=0.01)
