@@ -1020,7 +1020,13 @@ def render_report(
                "numbers, none is set by hand)." + (f" Runtime {runtime_s:.1f} s." if runtime_s is not None else "") + "\n")
     out.append("The model, equation by equation, with every deviation from the paper, is in `docs/model.md`. "
                "This report uses the project's defaults (`drill_env.ModelParams.paper(length_m, pipe)`) unchanged: "
-               "no parameter was tuned for any study here. Machine-readable results: `results.json` "
+               "no parameter was tuned per study. Three parameters the paper does not give were calibrated once, "
+               "for the whole model, against some of these very studies (docs/model.md Section 8): "
+               "`static_torque_factor` (1.8) against stick-slip at 1000-6000 m and 0.078 Hz at 6000 m (Table 4), "
+               "`rock_damping_n_s_m` (2e6 N s/m) and `effective_collar_length_m` (9.144 m) against no bounce at "
+               "1000 m and bounce growing from 3000 m (Table 6, Fig. 13) and the bounce peak near 4 pi/3 (Fig. 16). "
+               "Verdicts on those claims (5.1.1-*, 5.2.1-*) show that the calibration holds, not an independent "
+               "confirmation of the paper. Machine-readable results: `results.json` "
                "(non-finite metrics, e.g. an infinite MSE, are written as `null`).\n")
 
     out.append("## Verdict rules\n")
