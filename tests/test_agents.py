@@ -147,3 +147,17 @@ def test_batched_sb3_vec_env_follows_sb3_autoreset_semantics():
 
     assert np.all(obs[:, obs_index("surface", "time_fraction")] == 0.0)
     venv.close()
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3", "a2c", "ddpg"])
+def test_every_offered_algorithm_trains_and_loads(tmp_path, algo):
+    import train
+
+    extra = ["--hyperparams", "learning_starts:50", "batch_size:32"] if algo != "a2c" else []
+    run = train.main(["--algo", algo, "-n", "120", "-f", str(tmp_path), "--eval-freq", "120", "--eval-episodes", "1",
+                      "--no-tensorboard", "--env-kwargs", "episode_s:10.0", *extra])
+    pol = SB3Policy.load(run)
+    env = _env(episode_s=10.0)
+    pol.reset(1, env.unwrapped.config)
+    a = pol.act(env.reset(seed=0)[0][None, :])
+    assert a.shape == (1, 2) and np.all(np.abs(a) <= 1)
