@@ -30,6 +30,7 @@ from drill_env.io import write_text_atomic
 from drill_env.plots import save_figure
 
 from .base import Policy
+from .heuristics import paper_pipe_choice
 
 __all__ = ["EpisodeResult", "PolicySpec", "NAMED_CASES", "METRICS", "evaluate_policy", "compare", "write_report"]
 
@@ -38,11 +39,15 @@ NAMED_CASES: dict[str, dict[str, Any]] = {
     "table2_4000m": dict(PAPER_CASES["table2"]),
     "table4_6000m": {**PAPER_CASES["table2"], "length_m": 6000.0, "wob_n": 40e3, "table_speed_rad_s": math.pi},
 }
+NAMED_CASES["table7_1000m_paper_pipe"] = {**NAMED_CASES["table7_1000m"], "pipe": paper_pipe_choice("bounce")}
+NAMED_CASES["table4_6000m_paper_pipe"] = {**NAMED_CASES["table4_6000m"], "pipe": paper_pipe_choice("stick_slip")}
 """Named scenarios (reset options; Table 1 rock, "5 b" pipe, start from rest): a short, a medium
 and a long string, each starting at one of the paper's operating points: Table 7's 1000 m at
 10 kN and 4 pi/3 rad/s (bounce study), Table 2's 4000 m at 40 kN and pi/3 rad/s, Table 4's
-6000 m at 40 kN and pi rad/s (stick-slip studies). Policies choose the setpoints from there
-on (within the env's rate limits), so a case fixes the string, the rock and the start."""
+6000 m at 40 kN and pi rad/s (stick-slip studies); and the 1000 m and 6000 m cases again with
+the pipe the paper recommends (``*_paper_pipe``: :func:`agents.heuristics.paper_pipe_choice`,
+"5 1/2 a" against bounce, "6 5/8 a" against stick-slip). Policies choose the setpoints from
+there on (within the env's rate limits), so a case fixes the string, the rock and the start."""
 
 METRICS: tuple[tuple[str, str, bool], ...] = (
     ("return", "episode return", True),
