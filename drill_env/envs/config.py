@@ -115,7 +115,8 @@ class EnvConfig:
         max_acceleration_rad_s2: top-drive acceleration limit of the speed setpoint, rad/s^2.
         wob_rate_n_s: rate limit of the WOB setpoint, N/s.
         top_drive_mode: ``"ideal"`` (the paper's rotary table, a speed source) or ``"pi"``
-            (top drive with inertia under a PI speed loop, soft-speed tuning).
+            (top drive with inertia under a PI speed loop, soft-speed tuning: proportional gain
+            = the drawn pipe's torsional impedance, other gains the TopDriveParams defaults).
         reward_weights: overrides of :data:`DEFAULT_REWARD_WEIGHTS` (only the keys given).
         scenario_ranges: overrides of :data:`DEFAULT_SCENARIO_RANGES`.
         rop_ref_m_h: ROP that earns reward ``w_rop`` per step, m/h.
@@ -244,13 +245,19 @@ class Scenario:
 
     def params(self, cfg: EnvConfig) -> ModelParams:
         """Model parameters: the paper's Table 1 with this scenario's string, pipe and rock and
-        the env's top-drive settings (mode and rate limits)."""
-        return ModelParams.paper(self.length_m, self.pipe).with_(
+        the env's top-drive settings (mode and rate limits). In ``"pi"`` mode the speed loop's
+        proportional gain is this pipe's torsional impedance J sqrt(G rho) (soft-speed tuning)."""
+        base = ModelParams.paper(self.length_m, self.pipe)
+        extra: dict[str, Any] = {}
+        if cfg.top_drive_mode == "pi":
+            extra["kp_n_m_s"] = base.derived().torsional_impedance_n_m_s_rad
+        return base.with_(
             specific_energy_pa=self.specific_energy_pa,
             friction_mu=self.friction_mu,
             mode=cfg.top_drive_mode,
             max_acceleration_rad_s2=cfg.max_acceleration_rad_s2,
             wob_rate_n_s=cfg.wob_rate_n_s,
+            **extra,
         )
 
     def op(self) -> OperatingPoint:
