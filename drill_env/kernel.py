@@ -357,8 +357,9 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         y, f_start = _rk4(p, y, dt, stuck, cut, dirn, om_set, wob, sa, ca)
         sa = math.sin(nbit * y[2])
         ca = math.cos(nbit * y[2])
-        f_end = _contact_sc(p, y[0], y[1], sa, ca, 0.0 if stuck else y[3])[0]
-        if (f_start > 0.0) != (f_end > 0.0):
+        # contact at the end of the step (phi' = y[3] is exactly 0 while stuck)
+        f, wf, u = _contact_sc(p, y[0], y[1], sa, ca, y[3])
+        if (f_start > 0.0) != (f > 0.0):
             # the contact opened or closed inside the step: the force has a kink there, which
             # RK4 integrates to first order only; redo the step in N_SUB sub-steps
             h_sub = dt / N_SUB
@@ -369,6 +370,7 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
                 y, f_sub = _rk4(p, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca)
             sa = math.sin(nbit * y[2])
             ca = math.cos(nbit * y[2])
+            f, wf, u = _contact_sc(p, y[0], y[1], sa, ca, y[3])
         t_new = st[S_T] + dt
         # stick detection: a slip that reaches zero speed sticks (breakaway tested next step)
         onset = False
@@ -378,9 +380,9 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
                 onset = om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)
                 y = (y[0], y[1], y[2], 0.0, y[4], y[5], y[6])
                 stuck = True
+                f, wf, u = _contact_sc(p, y[0], y[1], sa, ca, 0.0)
         # cut surface and history, at accepted steps only
         phi_new = y[2]
-        f, wf, u = _contact_sc(p, y[0], y[1], sa, ca, y[3])
         if phi_new > st[S_PHIMAX]:
             y_old = _hist_at(h, phi_new - two_pi_n, dphi_grid, H_Y)
             y_new = y_old + u
