@@ -93,39 +93,44 @@ def _grid(n: int) -> tuple[int, int]:
     return (n + cols - 1) // cols, cols
 
 
-def displacement_grid(traces: Sequence[tuple[str, Trajectory]], path: str | os.PathLike[str], title: str) -> str:
-    """Axial displacement x (mm) vs time for several runs, one panel each, with the -1 mm
-    threshold (cf. the paper's Figs. 13 and 15). Panels share the y axis."""
+def _panel_grid(traces: Sequence[tuple[str, Trajectory]], path: str | os.PathLike[str], title: str,
+                draw: Any) -> str:
+    """One panel per run (shared y axis); ``draw(ax, label, traj)`` fills a panel."""
     rows, cols = _grid(len(traces))
     fig = _new(4.0 * cols, 2.8 * rows)
     axs = np.atleast_1d(fig.subplots(rows, cols, sharey=True, squeeze=False)).ravel()
     for ax, (label, tr) in zip(axs, traces):
-        ax.plot(tr.t_s, 1e3 * tr.x_m, lw=0.5)
-        _threshold(ax, tr)
-        ax.set_title(f"{label}: min x {1e3 * tr.x_m.min():.2f} mm", fontsize=9)
+        draw(ax, label, tr)
         ax.set_xlabel("time (s)")
-        ax.set_ylabel("x (mm)")
     for ax in axs[len(traces):]:
         ax.set_visible(False)
     fig.suptitle(title)
     return save_figure(fig, path)
+
+
+def displacement_grid(traces: Sequence[tuple[str, Trajectory]], path: str | os.PathLike[str], title: str) -> str:
+    """Axial displacement x (mm) vs time for several runs, one panel each, with the -1 mm
+    threshold (cf. the paper's Figs. 13 and 15). Panels share the y axis."""
+
+    def draw(ax: Any, label: str, tr: Trajectory) -> None:
+        ax.plot(tr.t_s, 1e3 * tr.x_m, lw=0.5)
+        _threshold(ax, tr)
+        ax.set_title(f"{label}: min x {1e3 * tr.x_m.min():.2f} mm", fontsize=9)
+        ax.set_ylabel("x (mm)")
+
+    return _panel_grid(traces, path, title, draw)
 
 
 def bit_speed_grid(traces: Sequence[tuple[str, Trajectory]], path: str | os.PathLike[str], title: str) -> str:
     """Bit speed (rad/s) vs time for several runs, one panel each (cf. the paper's Fig. 9)."""
-    rows, cols = _grid(len(traces))
-    fig = _new(4.0 * cols, 2.8 * rows)
-    axs = np.atleast_1d(fig.subplots(rows, cols, sharey=True, squeeze=False)).ravel()
-    for ax, (label, tr) in zip(axs, traces):
+
+    def draw(ax: Any, label: str, tr: Trajectory) -> None:
         ax.plot(tr.t_s, tr.bit_speed_rad_s, lw=0.5)
         ax.plot(tr.t_s, tr.table_speed_rad_s, "k--", lw=0.8)
         ax.set_title(label, fontsize=9)
-        ax.set_xlabel("time (s)")
         ax.set_ylabel("bit speed (rad/s)")
-    for ax in axs[len(traces):]:
-        ax.set_visible(False)
-    fig.suptitle(title)
-    return save_figure(fig, path)
+
+    return _panel_grid(traces, path, title, draw)
 
 
 def _xaxis(rows: Sequence[dict[str, Any]], xkey: str) -> tuple[np.ndarray, list[str] | None]:
