@@ -28,7 +28,7 @@ def main() -> None:
     env.reset(seed=0)
     env.step(env.action_space.sample())  # compile / warm caches outside the timing
     sps = benchmark_step(env, target_duration=args.seconds, seed=0)
-    print(f"single env (gymnasium.make, 1 s interval = 1000 substeps): {sps:,.0f} steps/s (target >= 1,000)")
+    print(f"single env (gymnasium.make, 1 s interval = {env.unwrapped.config.substeps} steps of the kernel): {sps:,.0f} steps/s (target >= 1,000)")
     env.close()
     for mode in ("surface", "downhole"):
         venv = gym.make_vec(

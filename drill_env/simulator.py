@@ -30,7 +30,7 @@ __all__ = [
     "steady_state",
 ]
 
-DEFAULT_DT_S = 1e-3
+DEFAULT_DT_S = 2.5e-3
 """Default fixed step, s (the step that passes the convergence tests; docs/model.md Sec. 7)."""
 
 HISTORY_SAMPLES_PER_BLADE = 256

@@ -105,7 +105,7 @@ def test_documented_keyword_extremes_work_together():
         n, _, tr, info = _run_episode(env)
         assert tr and n == round(kw["episode_s"] / kw["control_interval_s"]) and info["termination_reason"] == "time_limit"
         assert env.render().shape == (480, 640, 3)
-    assert DrillStringEnv(control_interval_s=0.01).config.render_record_every == 10  # one record per interval
+    assert DrillStringEnv(control_interval_s=0.01).config.render_record_every == round(0.01 / de.DEFAULT_DT_S)  # one record per interval
     assert DrillStringEnv(render_window_s=0.5).config.render_window_s == 0.5
     for kw, name in (({"render_window_s": 0.0}, "render_window_s"), ({"render_sample_dt_s": 61.0}, "render_sample_dt_s")):
         with pytest.raises(ValueError, match=name):

@@ -88,7 +88,7 @@ def test_batch_equals_single_runs():
 def test_stats_match_records():
     """Interval statistics accumulated in the kernel agree with the full-rate record."""
     sim = BatchSimulator([ModelParams.paper(4000)], [OperatingPoint(10e3, 1.5 * math.pi)])
-    rec = sim.advance(60000, rec_every=1)[0]
+    rec = sim.advance(round(60.0 / sim.dt_s), rec_every=1)[0]
     st = sim.stats[0]
     dt = sim.dt_s
     assert st[K.ST.TIME] == pytest.approx(60.0)

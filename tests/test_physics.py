@@ -53,7 +53,7 @@ def test_free_torsional_oscillation_matches_analytic(length_m):
     """Torque on bit off, table held: a damped pendulum with w_n = sqrt(k/I), zeta = c / (2 sqrt(k I))."""
     p = ModelParams.paper(length_m).with_(bit_torque_enabled=False)
     dq = p.derived()
-    tr = simulate(p, OperatingPoint(40e3, 0.0), duration_s=40.0 / dq.torsional_frequency_hz, sample_dt_s=0.002,
+    tr = simulate(p, OperatingPoint(40e3, 0.0), duration_s=40.0 / dq.torsional_frequency_hz, sample_dt_s=de.DEFAULT_DT_S,
                   perturb={"twist_rad": 1.0})
     wn = math.sqrt(dq.torsional_stiffness_n_m_rad / dq.torsional_inertia_kg_m2)
     zeta = dq.torsional_damping_n_m_s_rad / (2 * math.sqrt(dq.torsional_stiffness_n_m_rad * dq.torsional_inertia_kg_m2))
@@ -83,7 +83,7 @@ def test_free_axial_oscillation_matches_analytic(length_m):
     zeta = c / (2 * math.sqrt(k * m))
     wd = wn * math.sqrt(1 - zeta**2)
     op = OperatingPoint(40e3, 0.0)
-    tr = simulate(p, op, duration_s=8 * 2 * math.pi / wd, sample_dt_s=0.001, perturb={"x_m": 2e-3})
+    tr = simulate(p, op, duration_s=8 * 2 * math.pi / wd, sample_dt_s=de.DEFAULT_DT_S, perturb={"x_m": 2e-3})
     dev = tr.string_force_n / k  # string stretch, about 0: the bit hangs
     tz = _zero_crossings(tr.t_s, dev)
     assert np.diff(tz).mean() == pytest.approx(2 * math.pi / wd, rel=5e-3)
@@ -214,7 +214,7 @@ def test_torque_on_bit_is_cutting_friction_and_profile_reaction():
     the profile's mean slope over a blade pass is zero)."""
     p = ModelParams.paper(3000)
     r = p.rock
-    tr = simulate(p, OperatingPoint(40e3, 5.0), duration_s=20.0, sample_dt_s=0.001)
+    tr = simulate(p, OperatingPoint(40e3, 5.0), duration_s=20.0, sample_dt_s=de.DEFAULT_DT_S)
     sl = (tr.stuck == 0) & (tr.bit_speed_rad_s > 0) & (tr.depth_of_cut_m > 0)
     assert sl.sum() > 1000
     a = r.bit_radius_m
@@ -226,7 +226,7 @@ def test_torque_on_bit_is_cutting_friction_and_profile_reaction():
 
 def test_contact_is_unilateral_and_absent_in_lift_off():
     """The rock pushes, never pulls: the bit force is never negative and vanishes in lift-off."""
-    tr = simulate(ModelParams.paper(1000), OperatingPoint(40e3, math.pi / 3), duration_s=60.0, sample_dt_s=0.001)
+    tr = simulate(ModelParams.paper(1000), OperatingPoint(40e3, math.pi / 3), duration_s=60.0, sample_dt_s=de.DEFAULT_DT_S)
     assert tr.bit_force_n.min() >= 0.0
     lifted = tr.bit_force_n == 0.0
     assert 0.01 < lifted.mean() < 0.99
@@ -285,6 +285,6 @@ def test_lumped_analogue_of_the_aarsnes_van_de_wouw_coupled_case_is_self_excited
     w0 = r.wear_flat_force_max_n + r.cutting_force_ratio * r.specific_energy_pa * r.bit_radius_m * d0
     assert steady_state(p, OperatingPoint(w0, om)).rop_m_s * 3600 == pytest.approx(30.0, rel=1e-9)
     tr = simulate(p, OperatingPoint(w0, om), duration_s=60.0, start="steady",
-                  perturb={"axial_velocity_m_s": 1e-4}, sample_dt_s=0.001)
+                  perturb={"axial_velocity_m_s": 1e-4}, sample_dt_s=de.DEFAULT_DT_S)
     v = tr.axial_velocity_m_s
     assert v[-10000:].std() > 100 * v[:1000].std()

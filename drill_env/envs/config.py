@@ -24,6 +24,7 @@ from ..params import (
     uncertain_defaults,
 )
 from ..pipes import PIPE_NAMES
+from ..simulator import DEFAULT_DT_S
 
 __all__ = [
     "ACTION_MODES",
@@ -169,7 +170,7 @@ class EnvConfig:
         control_interval_s: simulated time per ``step``, s (setpoints held over it).
         episode_s: simulated time of an episode, s, in [control_interval_s, 1e5]; the env
             truncates after ``max_steps = ceil(episode_s / control_interval_s)`` steps.
-        dt_s: integration step of the physics core, s.
+        dt_s: integration step of the physics core, s (default ``simulator.DEFAULT_DT_S``).
         table_speed_range_rad_s: rotary-table speed setpoint for action -1 and +1, rad/s.
         wob_range_n: WOB setpoint for action -1 and +1, N.
         max_acceleration_rad_s2: top-drive acceleration limit of the speed setpoint, rad/s^2.
@@ -211,7 +212,7 @@ class EnvConfig:
     observation_mode: str = "surface"
     control_interval_s: float = 1.0
     episode_s: float = 180.0
-    dt_s: float = 1e-3
+    dt_s: float = DEFAULT_DT_S
     table_speed_range_rad_s: tuple[float, float] = (math.pi / 3, 7 * math.pi / 3)
     wob_range_n: tuple[float, float] = (10e3, 70e3)
     max_acceleration_rad_s2: float = 1.0
