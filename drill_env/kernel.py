@@ -28,7 +28,7 @@ from numba import njit, prange
 
 from .schema import N_PARAMS, N_REC, N_STATE, N_STATS, ST, P, R, S
 
-__all__ = ["advance_batch", "advance_batch_serial", "reset_stats", "N_SUB", "HIST_PAD", "H_Y", "H_T", "N_H",
+__all__ = ["advance_batch", "advance_batch_serial", "reset_stats", "N_SUB", "ONSET_ARM_FRACTION", "HIST_PAD", "H_Y", "H_T", "N_H",
            "N_PARAMS", "N_STATE", "N_STATS", "N_REC", "N_Y", "P", "S", "ST", "R"]
 
 N_Y = 10
@@ -36,6 +36,11 @@ N_Y = 10
 
 N_SUB = 8
 """Sub-steps of a step in which the bit-rock contact opens or closes (docs/model.md Sec. 10)."""
+
+ONSET_ARM_FRACTION = 0.1
+"""A stick onset starts a new stick-slip cycle (is counted in ``ST.ONSETS``) only if the bit has
+turned faster than this fraction of the rotary-table speed since the last counted onset: the
+re-sticks of a bit creeping near zero speed belong to one stick phase (docs/model.md Sec. 10)."""
 
 HIST_PAD = 8
 """Spare history samples beyond one blade pass; the ring length is the next power of two."""
@@ -435,9 +440,13 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         if not stuck:
             om1 = y[4]
             if (om0 > 0.0 and om1 <= 0.0) or (om0 < 0.0 and om1 >= 0.0) or (om0 == 0.0 and om1 * dirn < 0.0):
-                onset = om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)
+                onset = (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and st[S.ARMED] != 0.0
+                if onset:
+                    st[S.ARMED] = 0.0
                 y = (y[0], y[1], y[2], y[3], 0.0, y[5], y[6], y[7], y[8], y[9])
                 stuck = True
+            elif y[4] > ONSET_ARM_FRACTION * y[6]:
+                st[S.ARMED] = 1.0
         # end-of-step torques (outputs); the contact does not depend on phi', so a stick onset
         # (phi' set to 0) leaves the end-of-step contact above unchanged
         t_cut, t_fr, t_cam = _torques(p, f, g, u, w1, y[4])

@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .kernel import ONSET_ARM_FRACTION
 from .simulator import Trajectory
 
 __all__ = [
@@ -45,12 +46,26 @@ def _window(traj: Trajectory, transient_s: float | None) -> np.ndarray:
 
 
 def stick_onset_times(traj: Trajectory, transient_s: float | None = None) -> np.ndarray:
-    """Times (s) at which the bit becomes stuck (rising edges of ``stuck``) after the transient."""
+    """Times (s) at which a stick-slip cycle's stick begins, after the transient.
+
+    A rising edge of ``stuck`` counts when the bit has turned faster than
+    :data:`~drill_env.kernel.ONSET_ARM_FRACTION` x the rotary-table speed since the last counted
+    one (from the start of the run): the kernel's definition of ``ST.ONSETS``, here on the
+    sampled record (a stick or a speed peak shorter than a sample is not seen).
+    """
     m = _window(traj, transient_s)
     stuck = traj.stuck > 0.5
     edges = np.flatnonzero(stuck[1:] & ~stuck[:-1]) + 1
-    t = traj.t_s[edges]
-    return t[m[edges]]
+    fast = np.concatenate(([0], np.cumsum(traj.bit_speed_rad_s > ONSET_ARM_FRACTION * traj.table_speed_rad_s)))
+    counted = []
+    last = 0
+    for k in edges:
+        if fast[k] > fast[last]:  # a fast sample in [last, k)
+            counted.append(k)
+            last = k
+    idx = np.asarray(counted, dtype=np.int64)
+    t = traj.t_s[idx]
+    return t[m[idx]]
 
 
 def stick_slip_frequency(traj: Trajectory, transient_s: float | None = None) -> float:

@@ -93,12 +93,13 @@ STATE: tuple[Field, ...] = (
     Field("TN", "s", "delay t_n at the last step (Eq. 9)"),
     Field("DIR", "-", "direction of the pending breakaway (+1 or -1)"),
     Field("G", "", "wear-flat mobilisation g in [0, 1] at the last step (M8)"),
+    Field("ARMED", "-", "1 once the bit has turned faster than ONSET_ARM_FRACTION x the table speed since the last counted stick onset"),
 )
 
 STATS: tuple[Field, ...] = (
     Field("TIME", "s", "time covered"),
     Field("STUCK_TIME", "s", "time stuck"),
-    Field("ONSETS", "-", "stick onsets (forward slip -> stick)"),
+    Field("ONSETS", "-", "stick onsets (forward slip -> stick) of new stick-slip cycles: the bit turned faster than ONSET_ARM_FRACTION x the table speed since the last one"),
     Field("OM_MIN", "rad/s", "smallest bit speed"),
     Field("OM_MAX", "rad/s", "largest bit speed"),
     Field("OM_INT", "rad", "integral of bit speed"),

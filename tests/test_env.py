@@ -365,14 +365,17 @@ def test_high_table_speed_lowers_stick_slip_terms():
         env = DrillStringEnv(episode_s=120.0)
         env.reset(seed=0, options={**PAPER_CASES["table2"], "table_speed_rad_s": speed})
         steps = _hold(env, _action_for(speed, 40e3), 120)
-        return -sum(s[4]["reward_terms"]["stick_slip"] for s in steps[30:]), steps[-1][4]["stuck_fraction"]
+        onsets = sum(s[4]["interval"]["stick_onsets"] for s in steps[30:])
+        return -sum(s[4]["reward_terms"]["stick_slip"] for s in steps[30:]), steps[-1][4]["stuck_fraction"], onsets
 
-    low, stuck_low = stick_cost(math.pi / 3)
-    high, stuck_high = stick_cost(7 * math.pi / 3)
+    low, stuck_low, onsets_low = stick_cost(math.pi / 3)
+    high, stuck_high, onsets_high = stick_cost(7 * math.pi / 3)
     # severity is (max - min bit speed) on a fixed scale (not divided by the table speed), so a
     # faster table's slip amplitude counts in full; the stuck time and onsets still fall
-    assert high < 0.75 * low
+    # (measured: cost 69 -> 52, stuck fraction 0.17 -> 0.07, onsets 29 -> 7)
+    assert high < 0.8 * low
     assert stuck_high < 0.5 * stuck_low
+    assert onsets_high < 0.5 * onsets_low
 
 
 def test_standing_still_is_the_worst_fixed_policy():

@@ -138,3 +138,31 @@ def test_contact_sub_steps_resolve_an_impact():
         peaks.append(sim.stats[0, ST.F_MAX])
     assert peaks[0] > op.wob_n
     assert peaks[0] == pytest.approx(peaks[1], rel=1e-6)
+
+
+def test_onset_count_is_the_kernel_definition_and_merges_creeping_resticks():
+    """ST.ONSETS (kernel) equals the records' stick_onset_times at full rate, and the hysteresis
+    (ONSET_ARM_FRACTION) merges the re-sticks of a creeping bit: without it, the axial chatter of
+    a short string at 10 rpm gives more than twice as many rising edges of ``stuck``."""
+    p, op = ModelParams.paper(1000), OperatingPoint(40e3, math.pi / 3)
+    sim = BatchSimulator([p], [op])
+    rec = sim.advance(round(100.0 / sim.dt_s), rec_every=1)
+    traj = de.Trajectory.from_records(rec[0], p, op, sim.dt_s, sim.dt_s)
+    counted = de.metrics.stick_onset_times(traj, transient_s=0.0)
+    assert sim.stats[0, K.ST.ONSETS] == counted.size > 20
+    stuck = traj.stuck > 0.5
+    edges = int(np.sum(stuck[1:] & ~stuck[:-1]))
+    assert edges > 2 * counted.size
+
+
+def test_counted_onsets_converge_with_the_step_where_rising_edges_do_not():
+    """Onsets per second of the chatter case at the default step and half of it: within 15 %
+    (rising edges of ``stuck`` alone differ by about 2x between these steps)."""
+    p, op = ModelParams.paper(1000), OperatingPoint(40e3, math.pi / 3)
+    rates = []
+    for dt in (de.DEFAULT_DT_S, de.DEFAULT_DT_S / 2):
+        sim = BatchSimulator([p], [op], dt_s=dt)
+        sim.advance(round(50.0 / dt))
+        sim.advance(round(250.0 / dt))
+        rates.append(sim.stats[0, K.ST.ONSETS] / sim.stats[0, K.ST.TIME])
+    assert rates[1] == pytest.approx(rates[0], rel=0.15)
