@@ -22,6 +22,7 @@ __all__ = [
     "stick_onset_times",
     "stick_slip_frequency",
     "spectral_peak_frequency",
+    "severity_index",
     "stick_slip_severity",
     "stuck_fraction",
     "bounce_area",
@@ -100,13 +101,21 @@ def spectral_peak_frequency(traj: Trajectory, transient_s: float | None = None, 
     return float(f[ok][np.argmax(spec[ok])])
 
 
+def severity_index(om_max: np.ndarray | float, om_min: np.ndarray | float, om_mean: np.ndarray | float) -> np.ndarray:
+    """SSI = (max - min bit speed) / (2 x mean bit speed), elementwise; 0 where the mean is not
+    positive (the bit did not turn forward on average: no stick-slip cycle to measure). The one
+    definition behind :func:`stick_slip_severity` and the env's episode metric ``ssi``."""
+    om_mean = np.asarray(om_mean, dtype=float)
+    pos = om_mean > 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ssi = np.where(pos, (np.asarray(om_max) - np.asarray(om_min)) / (2 * np.where(pos, om_mean, 1.0)), 0.0)
+    return np.where(np.isfinite(ssi), ssi, 0.0)
+
+
 def stick_slip_severity(traj: Trajectory, transient_s: float | None = None) -> float:
-    """SSI = (max - min) / (2 mean) of bit speed after the transient (>= 1: the bit stops)."""
+    """SSI (:func:`severity_index`) of bit speed after the transient (>= 1: the bit stops)."""
     w = traj.bit_speed_rad_s[_window(traj, transient_s)]
-    mean = float(w.mean())
-    if mean <= 0:
-        return math.inf if w.max() > w.min() else 0.0
-    return float((w.max() - w.min()) / (2 * mean))
+    return float(severity_index(w.max(), w.min(), w.mean()))
 
 
 def stuck_fraction(traj: Trajectory, transient_s: float | None = None) -> float:

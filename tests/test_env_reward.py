@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from drill_env.envs import DEFAULT_REWARD_WEIGHTS, REWARD_TERMS, EnvConfig
-from drill_env.envs.reward import REWARD_SPEC, STAT_KEYS, reward_table_markdown, reward_terms, stick_slip_severity_index
+from drill_env.envs.reward import REWARD_SPEC, STAT_KEYS, reward_table_markdown, reward_terms
+from drill_env.metrics import severity_index
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "env.md"
 A = 0.1  # bit radius of the hand-made statistics, m
@@ -80,7 +81,7 @@ def test_caps_errors_and_no_drilling():
 
 
 def test_ssi_is_computed_once():
-    np.testing.assert_allclose(stick_slip_severity_index(np.array([6.0, 1.0]), np.array([0.0, 1.0]), np.array([2.0, 0.0])),
+    np.testing.assert_allclose(severity_index(np.array([6.0, 1.0]), np.array([0.0, 1.0]), np.array([2.0, 0.0])),
                                [1.5, 0.0])
 
 
@@ -89,3 +90,16 @@ def test_docs_reward_table_is_generated_from_the_spec():
     assert table in DOC.read_text(), "regenerate docs/env.md's reward table: reward_table_markdown(DEFAULT_REWARD_WEIGHTS)"
     for k, w in DEFAULT_REWARD_WEIGHTS.items():
         assert f"| `{k}` |" in table and f"| {w:g} |" in table
+
+
+def test_trajectory_ssi_and_episode_ssi_are_one_function():
+    """metrics.stick_slip_severity is severity_index on the window's bit speed (same edge case:
+    0 where the bit does not turn forward on average)."""
+    import math
+
+    import drill_env as de
+
+    tr = de.simulate(de.ModelParams.paper(3000), de.OperatingPoint(40e3, math.pi / 3), duration_s=60.0)
+    w = tr.bit_speed_rad_s[tr.t_s > de.metrics.default_transient_s(tr)]
+    assert de.stick_slip_severity(tr) == (w.max() - w.min()) / (2 * w.mean())
+    assert de.stick_slip_severity(tr) == float(severity_index(w.max(), w.min(), w.mean()))

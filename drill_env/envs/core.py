@@ -16,10 +16,11 @@ from typing import Any
 import numpy as np
 
 from .. import kernel as K
+from ..metrics import severity_index
 from ..schema import P, S
 from ..simulator import BatchSimulator
 from .config import EnvConfig, Scenario, speed_loop_gains
-from .reward import interval_stats, reward_terms, stick_slip_severity_index
+from .reward import interval_stats, reward_terms
 
 __all__ = ["DrillBatch", "OBSERVATION_FIELDS", "REWARD_TERMS", "SENSOR_NOISE", "SUMMARY_KEYS", "TORQUE_SCALE_N_M",
            "FORCE_SCALE_N", "OBS_BOUND", "action_to_setpoints", "setpoints_to_action", "observation_fields"]
@@ -502,7 +503,7 @@ class DrillBatch:
         with np.errstate(invalid="ignore", divide="ignore"):
             freq = np.where((n_on >= 2) & (span > 0), (n_on - 1) / np.where(span > 0, span, 1.0), 0.0)
             om_mean = e["om_int"] / t
-            ssi = stick_slip_severity_index(e["om_max"], e["om_min"], om_mean)
+            ssi = severity_index(e["om_max"], e["om_min"], om_mean)
             drilled = np.nan_to_num(e["surf_end"] - e["surf_start"])
             rop_m_s = drilled / t
             mse = np.where(

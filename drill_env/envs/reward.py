@@ -35,7 +35,7 @@ import numpy as np
 from .. import kernel as K
 
 __all__ = ["REWARD_SPEC", "STAT_KEYS", "interval_stats", "reward_terms", "reward_table_markdown",
-           "stick_slip_severity_index", "STICK_SLIP_CAP", "MSE_CAP", "DAMAGE_FORCE_REF_N"]
+           "STICK_SLIP_CAP", "MSE_CAP", "DAMAGE_FORCE_REF_N"]
 
 STICK_SLIP_CAP = 2.0
 """Onsets and severity each count at most this much per step."""
@@ -69,16 +69,6 @@ REWARD_SPEC: tuple[tuple[str, str], ...] = (
 )
 """Each reward term and its value per step (w: ``reward_weights[term]``); the only definition
 is :func:`reward_terms`, tested against this table by value."""
-
-
-def stick_slip_severity_index(om_max: np.ndarray, om_min: np.ndarray, om_mean: np.ndarray) -> np.ndarray:
-    """SSI = (max - min bit speed) / (2 x mean bit speed), 0 where the mean is not positive
-    (the episode metric ``ssi``; the reward does not use it)."""
-    om_mean = np.asarray(om_mean, dtype=float)
-    pos = om_mean > 0
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ssi = np.where(pos, (np.asarray(om_max) - np.asarray(om_min)) / (2 * np.where(pos, om_mean, 1.0)), 0.0)
-    return np.where(np.isfinite(ssi), ssi, 0.0)
 
 
 def interval_stats(st: np.ndarray, ctx: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
