@@ -115,6 +115,9 @@ def test_chebyshev_generator_finds_the_roots_of_a_scalar_delay_equation():
     exact = sorted((complex(lambertw(-a * tau, k)) / tau for k in (0, 1, 2)), key=lambda z: -z.real)
     exact = [z for z in exact if z.imag >= 0]
     assert abs(roots[0] - exact[0]) < 1e-9
+    # the generator itself, before the Newton refinement (spectral accuracy in the degree)
+    raw = np.linalg.eigvals(LS._generator(model, 24))
+    assert np.min(np.abs(raw - exact[0])) < 1e-8
 
 
 def test_the_growth_rate_has_converged_in_the_discretisation():
