@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import dynamics as D
+from .. import linear_stability as LS
 from .. import plots
 from .figures import register_figures
 from .render import ReportSection, register_section
@@ -26,7 +27,9 @@ __all__ = ["dynamics_study", "stability_figure", "stability_section", "cost_sect
 def dynamics_study(cfg: StudyConfig) -> dict[str, Any]:
     """Stability map, cost of vibration and sensitivity (reduced in quick mode)."""
     quick = cfg.quick
-    out: dict[str, Any] = {"stability_map": D.stability_map(D.map_config(quick))}
+    mc = D.map_config(quick)
+    out: dict[str, Any] = {"stability_map": D.stability_map(mc)}
+    out["linear_map"] = LS.linear_map(mc.lengths_m, mc.speeds_rad_s, mc.wobs_n)
     out["vibration_cost"] = D.vibration_cost(60.0 if quick else 300.0)
     if quick:
         out["sensitivity"] = D.sensitivity(40.0, (1.3,), D.SENSITIVITY_PARAMETERS[:1])
@@ -39,7 +42,9 @@ def dynamics_study(cfg: StudyConfig) -> dict[str, Any]:
 def stability_figure(run: PaperRun, out: str) -> dict[str, str]:
     """One panel per length: stuck fraction from the kicked steady start over (rpm, WOB);
     circles where the start from rest differs by more than 0.1 (bistable); crosses where the
-    bit bounces (x <= -s0) in the late half."""
+    bit bounces (x <= -s0) in the late half; the linear critical speed per WOB (the
+    linearised delay equation, :mod:`drill_env.linear_stability`) of the axial branch (dashed)
+    and of all roots (solid; an arrow where the torsional branch stays unstable to 150 rpm)."""
     m = run.results.get("dynamics", {}).get("stability_map")
     if not m:
         return {}
@@ -57,6 +62,17 @@ def stability_figure(run: PaperRun, out: str) -> dict[str, str]:
         ax.scatter(rpm[r_i], wob[w_i], s=60, facecolors="none", edgecolors="w", label="|rest - steady| > 0.1")
         r_b, w_b = np.nonzero(bb > 0)
         ax.scatter(rpm[r_b], wob[w_b], s=25, marker="x", color="r", label="bounce")
+        lin = next((x for x in run.results.get("dynamics", {}).get("linear_map", {}).get("maps", [])
+                    if x["length_m"] == mp["length_m"]), None)
+        if lin is not None:
+            top = float(rpm.max()) + 3.0
+            ax_c = [np.nan if c is None else c * 60 / (2 * math.pi) for c in lin["axial_critical_speed_rad_s"]]
+            ax.plot(ax_c, wob, "--", color="orange", lw=1.5, label="linear: axial branch stable above")
+            any_c = [top if c is None else min(c * 60 / (2 * math.pi), top) for c in lin["critical_speed_rad_s"]]
+            ax.plot(any_c, wob, "-", color="w", lw=1.5, label="linear: all roots stable above")
+            none = [i for i, c in enumerate(lin["critical_speed_rad_s"]) if c is None]
+            ax.scatter([top] * len(none), wob[none], marker=">", color="w", s=30)
+            ax.set_xlim(float(rpm.min()) - 5.0, top + 2.0)
         ax.set_title(f"{mp['length_m']:.0f} m")
         ax.set_xlabel("table speed (rpm)")
         ax.set_ylabel("WOB (kN)")
@@ -95,10 +111,58 @@ def stability_section(results: dict[str, Any]) -> ReportSection | None:
         crit = ", ".join("none" if c is None else _rpm(c) for c in mp["critical_speed_rad_s"])
         lines.append(f"| {mp['length_m']:.0f} m | {crit} |")
     lines += ["", "Critical speed: the lowest grid speed from which every faster grid speed drills smoothly from the "
-              "kicked steady start ('none': stick-slip up to the top speed). The linearised delay equation's "
-              "boundary is not computed (the regenerative interface with set-valued wear flats has no smooth "
-              "linearisation at the steady state; docs/model.md Sec. 8)."]
+              "kicked steady start ('none': stick-slip up to the top speed)."]
+    lin = results.get("dynamics", {}).get("linear_map")
+    if lin:
+        lines += _linear_lines(m, lin)
     return ReportSection("Stability map (self-excited stick-slip)", "\n".join(lines), (("dynamics_stability_map", "stability map"),))
+
+
+def _rpm_or(c: float | None, none: str) -> str:
+    return none if c is None else _rpm(c)
+
+
+def _linear_lines(m: dict[str, Any], lin: dict[str, Any]) -> list[str]:
+    """The linearised delay equation's boundary beside the simulated map (docs/model.md Sec. 10.1)."""
+    lines = ["", "**Linearised delay equation** (drill_env/linear_stability.py, docs/model.md Sec. 10.1): the kernel's "
+             "equations linearised about steady drilling above the wear-flat threshold (flats fully mobilised, "
+             "tip moving down: smooth), with the blade-pass delay and its perturbation; rightmost roots by a "
+             "Chebyshev discretisation of the DDE's generator refined by Newton's method, about flat rock. Validated "
+             "against kicked simulations (tests/test_linear_stability.py: growth rates 0.478, 0.0334, -0.0260 1/s "
+             "and frequencies within 0.2 % of the measured ones). Linear critical speed (rpm) per WOB: all roots / "
+             "the axial (regenerative) branch / the torsional branch ('>150': unstable up to 150 rpm):", "",
+             "| length | WOB | simulated map | linear, all roots | axial branch | torsional branch |",
+             "|---|---|---|---|---|---|"]
+    for mp in m["maps"]:
+        lm = next((x for x in lin["maps"] if x["length_m"] == mp["length_m"]), None)
+        if lm is None:
+            continue
+        for j, w in enumerate(m["wobs_n"]):
+            if lm["regime"][j] != "cutting":
+                lines.append(f"| {mp['length_m']:.0f} m | {w / 1e3:.0f} kN | - | no cutting (WOB <= w_max) | | |")
+                continue
+            lines.append(f"| {mp['length_m']:.0f} m | {w / 1e3:.0f} kN | {_rpm_or(mp['critical_speed_rad_s'][j], 'none')} "
+                         f"| {_rpm_or(lm['critical_speed_rad_s'][j], '>150')} "
+                         f"| {_rpm_or(lm['axial_critical_speed_rad_s'][j], '>150')} "
+                         f"| {_rpm_or(lm['torsional_critical_speed_rad_s'][j], '>150')} |")
+    lines += ["", "Where they agree: the fast regenerative axial instability (growth 0.3-0.9 1/s at 1.2-1.9 Hz) covers "
+              "the low speeds at every WOB and ends at a critical speed that falls with length (about 45 rpm at "
+              "1000 m, 40 at 3000 m, 35 at 6000 m, nearly independent of WOB); the simulated map's stick-slip and "
+              "bounce from the kicked start lie at the low speeds this branch makes unstable, and at high WOB the "
+              "map's critical speed is the first grid speed above it (at 6000 m: 40 rpm against 35 rpm). At low WOB "
+              "the map's critical speed is lower (20 rpm at 6000 m, 10-20 kN): there the axial chatter between it "
+              "and the linear boundary saturates without sticking. Where they differ: (i) the torsional branch "
+              "(the string's mode, at its natural frequency) is weakly unstable at high WOB at every speed to "
+              "150 rpm (growth about 0.005-0.07 1/s, rising with WOB, falling with length), while the map calls "
+              "those points smooth: in a run of the map's length the kick grows (6000 m, 70 kN, 70 rpm: 0.033 1/s, "
+              "a factor of about 700 in 200 s, measured in the simulation too) but the bit does not yet stop, so "
+              "the stuck fraction is zero; the map measures stick-slip within its run, not linear stability. "
+              "(ii) At low WOB the torsional branch is damped (the mud's c_tor wins) and the linear boundary is "
+              "the axial one. (iii) The start from rest also finds the large stick-slip cycle coexisting with "
+              "stable or weakly unstable steady drilling at high speed and WOB (bistability), which no linear "
+              "analysis can see; and the paper's profile, which the map includes and the linear model does not, "
+              "forces the torque at n_bit times the table speed."]
+    return lines
 
 
 @register_section
