@@ -44,7 +44,8 @@ def stability_figure(run: PaperRun, out: str) -> dict[str, str]:
     circles where the start from rest differs by more than 0.1 (bistable); crosses where the
     bit bounces (x <= -s0) in the late half; the linear critical speed per WOB (the
     linearised delay equation, :mod:`drill_env.linear_stability`) of the axial branch (dashed)
-    and of all roots (solid; an arrow where the torsional branch stays unstable to 150 rpm)."""
+    and of all roots (diamonds; an arrow at the right edge where the torsional branch stays unstable to
+    150 rpm)."""
     m = run.results.get("dynamics", {}).get("stability_map")
     if not m:
         return {}
@@ -68,10 +69,12 @@ def stability_figure(run: PaperRun, out: str) -> dict[str, str]:
             top = float(rpm.max()) + 3.0
             ax_c = [np.nan if c is None else c * 60 / (2 * math.pi) for c in lin["axial_critical_speed_rad_s"]]
             ax.plot(ax_c, wob, "--", color="orange", lw=1.5, label="linear: axial branch stable above")
-            any_c = [top if c is None else min(c * 60 / (2 * math.pi), top) for c in lin["critical_speed_rad_s"]]
-            ax.plot(any_c, wob, "-", color="w", lw=1.5, label="linear: all roots stable above")
+            some = [i for i, c in enumerate(lin["critical_speed_rad_s"]) if c is not None]
+            ax.scatter([lin["critical_speed_rad_s"][i] * 60 / (2 * math.pi) for i in some], wob[some], marker="D",
+                       color="w", s=22, label="linear: all roots stable above")
             none = [i for i, c in enumerate(lin["critical_speed_rad_s"]) if c is None]
-            ax.scatter([top] * len(none), wob[none], marker=">", color="w", s=30)
+            ax.scatter([top] * len(none), wob[none], marker=">", color="w", s=30,
+                       label="linear: torsional root unstable to 150 rpm")
             ax.set_xlim(float(rpm.min()) - 5.0, top + 2.0)
         ax.set_title(f"{mp['length_m']:.0f} m")
         ax.set_xlabel("table speed (rpm)")
