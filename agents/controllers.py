@@ -3,6 +3,11 @@
 * :class:`StickSlipMitigation`: the field practice for stick-slip seen at surface (raise the
   rotary speed, ease the WOB while the torque swings; otherwise creep the WOB back up for ROP),
   using only what a rig measures (``"surface"`` observations suffice).
+* :class:`StartupRule`: spin up on a light bit until it cuts steadily, then load it.
+* :class:`SoftTorque`: soft-torque top-drive control (Kyllingstad and Nessjoen 2009, SPE
+  119660): the measured surface torque's deviation from its running mean is fed back into the
+  speed command, so that the top drive gives way to torque fluctuations; a setpoint policy on
+  the env's (stiff) top drive, at the 1 s control interval.
 * Soft-speed (impedance-matched PI) top-drive control is a property of the surface boundary,
   not a setpoint policy: evaluate it with the env keyword ``top_drive_mode="pi"``
   (docs/model.md Eq. M14) and any setpoint policy, e.g. ``nominal``.
@@ -15,10 +20,11 @@ import math
 import numpy as np
 
 from drill_env.envs.config import EnvConfig
+from drill_env.envs.core import TORQUE_SCALE_N_M
 
 from .base import SetpointMap, obs_index
 
-__all__ = ["StickSlipMitigation", "StartupRule"]
+__all__ = ["StickSlipMitigation", "StartupRule", "SoftTorque"]
 
 
 class StickSlipMitigation:
@@ -147,3 +153,81 @@ class StartupRule:
         speed = np.where(self._drilling, self.drill[0], self.spin[0])
         wob = np.where(self._drilling, self.drill[1], self.spin[1])
         return self._map.to_action(speed, wob)
+
+
+class SoftTorque:
+    """Soft-torque top-drive control: the speed command gives way to surface-torque fluctuations.
+
+    Field soft-torque systems (NOV SoftTorque; Kyllingstad and Nessjoen 2009, "A new stick-slip
+    prevention system", SPE 119660; Runia et al. 2013) add a high-pass filtered surface-torque
+    signal to the top drive's speed reference: when the torque rises (the string winds up as
+    the bit slows) the top drive slows, when it falls the top drive speeds up, so the string's
+    torsional waves are absorbed at the surface instead of reflected.
+
+    Here it is a setpoint policy on the env's own top drive (its stiff PI speed loop, so
+    kernel and simulator stay as they are). At every control interval it reads the interval's
+    mean surface torque ``T`` (observation ``surface_torque_mean``, N m = value x
+    :data:`drill_env.envs.core.TORQUE_SCALE_N_M`), its high-pass part ``d = T - m`` against
+    the running mean ``m`` of the previous intervals (exponential, time constant
+    ``filter_steps`` intervals: ``m <- m + d / filter_steps`` after the command), and commands::
+
+        table speed = table_speed_rad_s - gain_rad_s_per_kn_m x d / 1000   (rad/s, d in N m)
+        WOB         = wob_n
+
+    clipped to the action box (and then to the top drive's acceleration limit by the env). At
+    the start of an episode (``time_fraction`` 0) ``m`` is set to ``T`` and the command is the
+    base speed. ``gain_rad_s_per_kn_m = 0`` is the constant setpoint (``table_speed_rad_s``,
+    ``wob_n``) on the stiff top drive.
+
+    Control rate: the env's control interval is 1 s, while field systems act every few
+    milliseconds. The stick-slip period of long strings (3000-7000 m) is about 10-15 s, so a
+    1 Hz rule that sees the interval's mean torque (up to 1.5 s of lag, 35-55 degrees of phase
+    at those periods) can still act against the torsional cycle: a fair, field-like baseline
+    for a surface-only policy at this interval, though weaker than a soft-torque loop inside
+    the drive. Surface measurements only. Physical units (rad/s, N, rad/s per kN m).
+    """
+
+    name = "soft_torque"
+    description = ("soft-torque top-drive control at 1 Hz: the speed command drops by gain x the surface torque's "
+                   "rise over its running mean (high-pass), around a base speed, at a fixed WOB (surface only).")
+
+    def __init__(
+        self,
+        table_speed_rad_s: float = math.pi,
+        wob_n: float = 40e3,
+        gain_rad_s_per_kn_m: float = 0.5,
+        filter_steps: float = 10.0,
+    ) -> None:
+        if not (gain_rad_s_per_kn_m >= 0 and math.isfinite(gain_rad_s_per_kn_m)):
+            raise ValueError(f"gain_rad_s_per_kn_m must be finite and >= 0, got {gain_rad_s_per_kn_m!r}")
+        if not filter_steps >= 1:
+            raise ValueError(f"filter_steps must be >= 1 (control intervals), got {filter_steps!r}")
+        self.table_speed_rad_s = float(table_speed_rad_s)
+        self.wob_n = float(wob_n)
+        self.gain = float(gain_rad_s_per_kn_m)
+        self.filter_steps = float(filter_steps)
+        self._map: SetpointMap | None = None
+
+    def reset(self, n_envs: int, config: EnvConfig) -> None:
+        self._map = SetpointMap.from_config(config)
+        mode = config.observation_mode
+        self._i_mean = obs_index(mode, "surface_torque_mean")
+        self._i_time = obs_index(mode, "time_fraction")
+        self._running = np.zeros(n_envs)
+
+    def speed_command(self, torque_n_m: np.ndarray, new_episode: np.ndarray) -> np.ndarray:
+        """The table-speed command (rad/s, before clipping) for the intervals' mean surface
+        torques (N m), and the running-mean update; ``new_episode`` restarts the mean."""
+        torque_n_m = np.asarray(torque_n_m, dtype=float)
+        self._running = np.where(new_episode, torque_n_m, self._running)
+        dev = torque_n_m - self._running
+        self._running = self._running + dev / self.filter_steps
+        return self.table_speed_rad_s - self.gain * dev / 1e3
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        if self._map is None:
+            raise RuntimeError(f"{self.name}: call reset(n_envs, config) before act()")
+        obs = np.asarray(obs, dtype=float)
+        new_episode = obs[:, self._i_time] <= 0.0
+        speed = self.speed_command(obs[:, self._i_mean] * TORQUE_SCALE_N_M, new_episode)
+        return self._map.to_action(speed, np.full(obs.shape[0], self.wob_n))
