@@ -251,10 +251,12 @@ def return_intervals(results: Sequence[EpisodeResult], specs: Sequence[PolicySpe
 
 
 def subset_interval_section(results: Sequence[EpisodeResult], specs: Sequence[PolicySpec],
-                            sets: dict[str, str]) -> tuple[list[str], dict[str, Any]]:
+                            sets: dict[str, str], out: str | None = None) -> tuple[list[str], dict[str, Any]]:
     """Markdown lines and JSON data of one IQM / interval table per scenario set (``sets``:
     title -> scenario-name prefix, e.g. the out-of-distribution sets ``"ood_long_"``), by
-    :func:`return_intervals` on that set, plus each set's mean metrics (:func:`summarize`)."""
+    :func:`return_intervals` on that set, plus each set's mean metrics (:func:`summarize`).
+    With ``out`` (a folder), also each set's Pareto figure (:func:`_pareto_figure`: ROP against
+    stick-slip and bounce, ``pareto_<prefix without its trailing _>.png``), embedded after its table."""
     lines: list[str] = []
     data: dict[str, Any] = {}
     for title, prefix in sets.items():
@@ -277,6 +279,14 @@ def subset_interval_section(results: Sequence[EpisodeResult], specs: Sequence[Po
             lines.append(f"| {k}{mark} | {v.text()} | {d.text() if d else ''} | "
                          f"{'n/a' if rop is None else f'{rop:.3g}'} | {'n/a' if stuck is None else f'{stuck:.3g}'} |")
         lines.append("")
+        if out is not None:
+            fig = os.path.basename(_pareto_figure(
+                summ, os.path.join(out, f"pareto_{prefix.rstrip('_')}.png"),
+                f"{title}: ROP against stick-slip and bounce (markers: means; bars: std over scenarios; faint dots: "
+                "episodes)", [r for r in results if r.scenario.startswith(prefix)]))
+            data[prefix]["figure"] = fig
+            lines += ["Trade-offs on this set (as for the random scenarios; dashed: the non-dominated means):", "",
+                      f"![{prefix}*: ROP against stick-slip and bounce]({fig})", ""]
     return lines, data
 
 
@@ -525,6 +535,11 @@ def write_report(results: Sequence[EpisodeResult], out: str, specs: Sequence[Pol
             random_summary, os.path.join(out, "pareto_random.png"),
             f"{n_random} seeded random scenarios: ROP against stick-slip and bounce "
             "(markers: means; bars: std over scenarios; faint dots: episodes)", rnd))
+    for n in named:
+        case_res = [r for r in results if r.scenario == n]
+        figs[f"pareto_{n}"] = os.path.basename(_pareto_figure(
+            named_summary[n], os.path.join(out, f"pareto_{n}.png"),
+            f"case {n}: ROP against stick-slip and bounce (one episode per policy)", case_res))
     for case, trajs in (trajectories or {}).items():
         figs[f"traj_{case}"] = os.path.basename(_trajectory_figure(trajs, os.path.join(out, f"trajectories_{case}.png"),
                                                                    f"{case}: speed, axial displacement, WOB and surface "
@@ -588,6 +603,8 @@ def write_report(results: Sequence[EpisodeResult], out: str, specs: Sequence[Pol
                   f"![ROP against stick-slip and bounce]({figs['pareto']})", ""]
     for n in named:
         lines += [f"## Case `{n}`", "", f"Options: `{NAMED_CASES.get(n, {})}`", "", _md_table(named_summary[n]), ""]
+        lines += [f"Trade-offs on `{n}` (one episode per policy; dashed: non-dominated):", "",
+                  f"![{n}: ROP against stick-slip and bounce]({figs[f'pareto_{n}']})", ""]
         if f"traj_{n}" in figs:
             lines += [f"![{n}]({figs[f'traj_{n}']})", ""]
     lines += ["## Policies", ""]

@@ -7,7 +7,8 @@
   Deterministic. Flags: ``--quick``, ``--dt``, ``--out``, ``--no-progress``.
 
 * ``policies``: every policy on the same seeded DrillString-v0 scenarios: the paper's
-  heuristics (higher RPM, higher WOB, both), the stick-slip mitigation rule, soft-speed
+  heuristics (higher RPM, higher WOB, both), the stick-slip mitigation and start-up rules, the
+  1 Hz soft-torque rule (:class:`agents.controllers.SoftTorque`), soft-speed
   (PI) top-drive control at the nominal setpoints, the tuned controllers (``*_tuned``) and the
   best-constant oracle (:mod:`agents.baselines`), and each SB3 run given with ``--model``
   (a train.py / RL Zoo run folder, ``logs/<algo>/DrillString-v0_<k>``). Writes ``report.md``,
@@ -178,12 +179,13 @@ def run_policies(out: str, models: Sequence[str], episodes: int, seed: int, env_
     """Run the policy comparison into ``out``; return the results dict."""
     from . import baselines as bl
     from . import evaluation as ev
-    from .controllers import StartupRule, StickSlipMitigation
+    from .controllers import SoftTorque, StartupRule, StickSlipMitigation
     from .heuristics import ConstantSetpoints, paper_heuristics
 
     specs = [ev.PolicySpec(p) for p in paper_heuristics()]
     specs.append(ev.PolicySpec(StickSlipMitigation()))
     specs.append(ev.PolicySpec(StartupRule()))
+    specs.append(ev.PolicySpec(SoftTorque()))
     specs.append(ev.PolicySpec(ConstantSetpoints(math.pi, 40e3, "soft_speed_nominal"), {"top_drive_mode": "pi"}))
     specs.append(ev.PolicySpec(ConstantSetpoints(7 * math.pi / 3, 70e3, "soft_speed_max"), {"top_drive_mode": "pi"}))
     notes = ["`soft_speed_nominal` and `soft_speed_max` hold the nominal setpoints (pi rad/s, 40 kN) and the top of the "
@@ -236,7 +238,7 @@ def run_policies(out: str, models: Sequence[str], episodes: int, seed: int, env_
     sets = {f"Longer strings, {bl.OOD_LENGTH_M[0]:.0f}-{bl.OOD_LENGTH_M[1]:.0f} m (training: 1000-7000 m)": "ood_long_",
             f"Harder rock, {bl.OOD_SPECIFIC_ENERGY_PA[0] / 1e6:.0f}-{bl.OOD_SPECIFIC_ENERGY_PA[1] / 1e6:.0f} MPa, one layer "
             "(training: 40-90 MPa)": "ood_hard_"}
-    lines, ood_data = ev.subset_interval_section(ood_results, report_specs, sets)
+    lines, ood_data = ev.subset_interval_section(ood_results, report_specs, sets, out)
     if lines:
         path = os.path.join(out, "report.md")
         with open(path, encoding="utf-8") as f:

@@ -4,6 +4,7 @@ the expected size, and report.md embeds them."""
 from __future__ import annotations
 
 import math
+import os
 import struct
 
 import numpy as np
@@ -145,3 +146,41 @@ def test_report_embeds_the_pareto_and_trajectory_figures(tmp_path, short_traject
         assert f"]({name})" in report
         _png_size(out / name)
     assert report.index("pareto_random.png") < report.index("## Case `table7_1000m`")
+    # each named case has its own Pareto figure, after its table
+    assert data["figures"]["pareto_table7_1000m"] == "pareto_table7_1000m.png"
+    assert "](pareto_table7_1000m.png)" in report
+    assert report.index("## Case `table7_1000m`") < report.index("pareto_table7_1000m.png")
+    assert _png_size(out / "pareto_table7_1000m.png")[0] > 1000
+
+
+def test_named_case_and_subset_pareto_figures_plot_those_scenarios_only(tmp_path, monkeypatch):
+    """The named-case figure gets that case's episodes; a scenario set's (OOD) figure gets the
+    set's summary and episodes, and is embedded after the set's table."""
+    rng = np.random.default_rng(3)
+    specs = [ev.PolicySpec(ConstantSetpoints(2.0, 20e3, "a")), ev.PolicySpec(ConstantSetpoints(4.0, 40e3, "b"))]
+    res = [ev.EpisodeResult(s.name, f"{pre}{i}", _metrics(rng, rop, 0.1, 0.0), "time_limit")
+           for s in specs for pre, rop in (("ood_long_", 10.0), ("ood_hard_", 30.0)) for i in range(4)]
+    calls = []
+    real = ev._pareto_figure
+
+    def spy(summary, path, title, results=()):
+        calls.append((os.path.basename(path), summary, list(results)))
+        return real(summary, path, title, results)
+
+    monkeypatch.setattr(ev, "_pareto_figure", spy)
+    lines, data = ev.subset_interval_section(res, specs, {"long": "ood_long_", "hard": "ood_hard_"}, str(tmp_path))
+    assert [c[0] for c in calls] == ["pareto_ood_long.png", "pareto_ood_hard.png"]
+    for (name, summary, eps), pre in zip(calls, ("ood_long_", "ood_hard_")):
+        assert {r.scenario for r in eps} == {f"{pre}{i}" for i in range(4)}
+        want = np.mean([r.metrics["rop_m_h"] for r in res if r.policy == "a" and r.scenario.startswith(pre)])
+        assert summary["a"]["rop_m_h"]["mean"] == pytest.approx(want)
+        assert data[pre]["figure"] == name
+        _png_size(tmp_path / name)
+    text = "\n".join(lines)
+    assert text.index("### long") < text.index("](pareto_ood_long.png)") < text.index("### hard")
+    assert "](pareto_ood_hard.png)" in text
+    calls.clear()
+    case = [ev.EpisodeResult(s.name, "table7_1000m", _metrics(rng, 20.0, 0.1, 0.0), "time_limit") for s in specs]
+    ev.write_report(case, str(tmp_path / "rep"), specs, {}, seed=0, n_random=0)
+    named_calls = [c for c in calls if c[0] == "pareto_table7_1000m.png"]
+    assert len(named_calls) == 1 and [r.scenario for r in named_calls[0][2]] == ["table7_1000m"] * 2
