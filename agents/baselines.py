@@ -8,10 +8,13 @@
   and grid point); the oracle's episode is the best grid point's episode, so its metrics are
   exactly those :class:`agents.heuristics.ConstantSetpoints` gets on that scenario.
 * :data:`TUNED_SETTINGS`: the classical controllers (:class:`agents.controllers.StickSlipMitigation`,
-  :class:`agents.controllers.StartupRule`) and the soft-speed constant setpoints at their best
-  settings, found by :func:`tune` (grid search, best mean return) on **training** seeds
-  (:data:`TUNE_SEED` + i, far below :data:`agents.seeds.TEST_SEED`). The result is a constant
-  here so that the report does not search again; reproduce it with::
+  :class:`agents.controllers.StartupRule`, the 1 Hz soft-torque rule
+  :class:`agents.controllers.SoftTorque` on the stiff top drive) and the soft-speed constant
+  setpoints at their best settings, found by :func:`tune` (grid search, best mean return) on
+  **training** seeds (:data:`TUNE_SEED` + i, far below :data:`agents.seeds.TEST_SEED`). The
+  result is a constant here so that the report does not search again; reproduce it (all
+  controllers in one run; it prints where each optimum lies on its grid, :func:`edge_report`,
+  and the block to paste) with::
 
       python -m agents.baselines tune
 
@@ -19,7 +22,7 @@
   (:data:`OOD_LENGTH_M`, beyond the training range 1000-7000 m) and harder rock
   (:data:`OOD_SPECIFIC_ENERGY_PA`, beyond 40-90 MPa), as seeded reset options.
 
-Measured (``python evaluate.py policies --model models/ppo/DrillString-v0_1 --episodes 16``,
+Measured before the soft-torque rule and the widened grids (``python evaluate.py policies --model models/ppo/DrillString-v0_1 --episodes 16``,
 16 test scenarios from TEST_SEED, IQM return [95 % stratified bootstrap]): ppo 196.4
 [122.0, 252.6]; strongest rule soft_speed_max = soft_speed_tuned 146.7 [-100.0, 254.0] (ppo
 minus it 6.2 [-37.6, 148.8]); startup_rule_tuned -52.5 [-140.8, -6.6] (untuned -133.7);
@@ -44,13 +47,14 @@ import numpy as np
 import drill_env  # noqa: F401  (registers DrillString-v0)
 from drill_env.envs.config import EnvConfig
 
-from .controllers import StartupRule, StickSlipMitigation
+from .controllers import SoftTorque, StartupRule, StickSlipMitigation
 from .evaluation import EpisodeResult, rollout
 from .heuristics import ConstantSetpoints
 
 __all__ = [
     "BestConstantOracle", "TUNE_SEED", "TUNE_SCENARIOS", "TUNE_GRIDS", "TUNED_SETTINGS", "OOD_SEED", "OOD_LENGTH_M",
-    "OOD_SPECIFIC_ENERGY_PA", "constant_grid", "run_blocks", "best_constant_oracle", "tune", "tuned_specs", "ood_cases",
+    "OOD_SPECIFIC_ENERGY_PA", "PARAMETER_BOUNDS", "constant_grid", "run_blocks", "best_constant_oracle", "tune", "tuned_specs",
+    "edge_report", "settings_source", "ood_cases",
 ]
 
 TUNE_SEED = 0
@@ -66,19 +70,27 @@ OOD_SPECIFIC_ENERGY_PA = (100e6, 150e6)
 """Rock specific-energy range of the hard-rock OOD scenarios, Pa (training: 40-90 MPa)."""
 
 _PI = math.pi
+_BOX_SPEED = EnvConfig().table_speed_range_rad_s
+_BOX_WOB = EnvConfig().wob_range_n
 TUNE_GRIDS: dict[str, dict[str, tuple[Any, ...]]] = {
     "stick_slip_mitigation": {
         "start_table_speed_rad_s": (5 * _PI / 3, 7 * _PI / 3),
         "start_wob_n": (30e3, 40e3, 50e3),
         "threshold": (0.4, 0.6, 1.0),
-        "speed_step_rad_s": (0.1, 0.25),
-        "wob_max_n": (30e3, 40e3, 50e3),
+        "speed_step_rad_s": (0.0, 0.05, 0.1),
+        "wob_max_n": (40e3, 50e3, 60e3, 70e3),
     },
     "startup_rule": {
-        "spin_table_speed_rad_s": (5 * _PI / 3, 2 * _PI, 7 * _PI / 3),
-        "spin_wob_n": (20e3, 30e3),
+        "spin_table_speed_rad_s": (2 * _PI / 3, _PI, 4 * _PI / 3, 5 * _PI / 3),
+        "spin_wob_n": (40e3, 50e3, 60e3, 70e3),
         "drill_table_speed_rad_s": (2 * _PI, 7 * _PI / 3),
-        "drill_wob_n": (30e3, 40e3, 55e3),
+        "drill_wob_n": (40e3, 55e3, 70e3),
+    },
+    "soft_torque": {
+        "table_speed_rad_s": (5 * _PI / 3, 2 * _PI, 7 * _PI / 3),
+        "wob_n": (55e3, 70e3),
+        "gain_rad_s_per_kn_m": (0.5, 1.0, 1.5, 2.0),
+        "filter_steps": (1.0, 2.0, 3.0, 5.0, 10.0),
     },
     "soft_speed": {
         "table_speed_rad_s": tuple(np.linspace(_PI / 3, 7 * _PI / 3, 5)),
@@ -89,25 +101,33 @@ TUNE_GRIDS: dict[str, dict[str, tuple[Any, ...]]] = {
 constant setpoints held with ``top_drive_mode="soft"``)."""
 
 TUNED_SETTINGS: dict[str, dict[str, float]] = {
+    # speed step 0: a physical bound, and a tie (from the top of the box no step can raise the speed)
     "stick_slip_mitigation": {"start_table_speed_rad_s": 7 * _PI / 3, "start_wob_n": 40e3, "threshold": 0.6,
-                              "speed_step_rad_s": 0.1, "wob_max_n": 50e3},
-    "startup_rule": {"spin_table_speed_rad_s": 5 * _PI / 3, "spin_wob_n": 30e3, "drill_table_speed_rad_s": 7 * _PI / 3,
-                     "drill_wob_n": 40e3},
+                              "speed_step_rad_s": 0.0, "wob_max_n": 60e3},
+    "startup_rule": {"spin_table_speed_rad_s": _PI, "spin_wob_n": 60e3, "drill_table_speed_rad_s": 7 * _PI / 3,
+                     "drill_wob_n": 55e3},
+    "soft_torque": {"table_speed_rad_s": 7 * _PI / 3, "wob_n": 70e3, "gain_rad_s_per_kn_m": 1.5, "filter_steps": 3.0},
     "soft_speed": {"table_speed_rad_s": 7 * _PI / 3, "wob_n": 70e3},
 }
 """Best settings found by ``python -m agents.baselines tune`` (:func:`tune` on :data:`TUNE_GRIDS`,
-:data:`TUNE_SCENARIOS` training scenarios from :data:`TUNE_SEED`, default env keywords, 180 s;
-about 1.5 min on the 2-core dev machine). Its output (mean returns on seeds 0-7)::
+:data:`TUNE_SCENARIOS` training scenarios from :data:`TUNE_SEED`, default env keywords, 180 s,
+dt 2.5 ms; 274 s, 4.6 min, for all four on the shared 2-core dev machine). Its output (mean returns on seeds 0-7)::
 
-    stick_slip_mitigation: best of 108 settings, mean return -29.0 on seeds 0..7
-    startup_rule: best of 36 settings, mean return -19.9 on seeds 0..7
-    soft_speed: best of 25 settings, mean return 138.0 on seeds 0..7
+    stick_slip_mitigation: best of 216 settings, mean return -22.4 on seeds 0..7 (130 s)
+    startup_rule: best of 96 settings, mean return 33.3 on seeds 0..7 (62 s)
+    soft_torque: best of 120 settings, mean return 135.8 on seeds 0..7 (65 s)
+    soft_speed: best of 25 settings, mean return 137.3 on seeds 0..7 (17 s)
 
-(A first, narrower grid had its best at edges (threshold 0.4, WOB cap 40 kN, spin WOB 20 kN;
--55.2 and -38.2) and was widened once to the grids above.) Still
-at a grid edge: the top speed 70 rpm (the action box's bound), the stick-slip rule's smallest
-speed step and largest WOB cap, and the start-up rule's heaviest spin WOB; soft speed sits at the
-box corner (70 rpm, 70 kN)."""
+Where each optimum lies (:func:`edge_report`): every one inside its grid or at a physical bound
+(:data:`PARAMETER_BOUNDS`): the top speed 70 rpm (the action box's bound) for all four, the
+box's top WOB 70 kN for soft-torque and soft-speed, the stick-slip rule's speed step 0 (a tie:
+it starts at the top speed, so no step can raise it). Interior: the stick-slip rule's start
+WOB 40 kN, threshold 0.6 and WOB cap 60 kN; the start-up rule's spin speed pi rad/s, spin WOB
+60 kN and drilling WOB 55 kN; the soft-torque gain 1.5 rad/s per kN m and filter 3 intervals.
+Earlier grids had optima at edges and were widened until none was: speed step 0.1 and WOB cap
+50 kN (stick-slip rule; grid 0.1-0.25, 30-50 kN), spin speed 5 pi/3 then pi, spin WOB 30 then
+50 kN, drilling WOB 55 kN (start-up rule; grids from 5 pi/3-7 pi/3, 20-30 kN, 30-55 kN), the
+soft-torque filter 5 intervals (grid 5-20)."""
 
 
 def constant_grid(config: EnvConfig, n_speed: int = 5, n_wob: int = 5) -> list[tuple[float, float]]:
@@ -202,6 +222,8 @@ def _make(kind: str, settings: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
         return StickSlipMitigation(**settings), {}
     if kind == "startup_rule":
         return StartupRule(**settings), {}
+    if kind == "soft_torque":
+        return SoftTorque(**settings), {}
     if kind == "soft_speed":
         return ConstantSetpoints(settings["table_speed_rad_s"], settings["wob_n"]), {"top_drive_mode": "soft"}
     raise ValueError(f"unknown controller {kind!r}; known: {list(TUNE_GRIDS)}")
@@ -225,6 +247,46 @@ def tune(kind: str, grid: Mapping[str, Sequence[Any]] | None = None, env_kwargs:
     means = ret.mean(axis=1)
     b = int(np.argmax(means))
     return settings[b], float(means[b]), [(s, float(m)) for s, m in zip(settings, means)]
+
+
+PARAMETER_BOUNDS: dict[str, tuple[float, float]] = {
+    "table_speed_rad_s": _BOX_SPEED, "start_table_speed_rad_s": _BOX_SPEED, "spin_table_speed_rad_s": _BOX_SPEED,
+    "drill_table_speed_rad_s": _BOX_SPEED,
+    "wob_n": _BOX_WOB, "start_wob_n": _BOX_WOB, "spin_wob_n": _BOX_WOB, "drill_wob_n": _BOX_WOB, "wob_max_n": _BOX_WOB,
+    "threshold": (0.0, math.inf), "speed_step_rad_s": (0.0, math.inf),
+    "gain_rad_s_per_kn_m": (0.0, math.inf), "filter_steps": (1.0, math.inf),
+}
+"""Physical bounds of each tuned parameter: speeds and WOBs the default action box (10-70 rpm,
+10-70 kN), thresholds, steps and gains 0 (below it a rule reverses its sense), the
+soft-torque filter 1 interval (no memory). A tuned optimum at a grid edge is acceptable only
+where that edge is such a bound (:func:`edge_report`)."""
+
+
+def _close(a: float, b: float) -> bool:
+    return math.isfinite(b) and math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+
+
+def edge_report(kind: str, best: Mapping[str, float], grid: Mapping[str, Sequence[Any]] | None = None) -> dict[str, str]:
+    """Where each parameter of a tuned setting ``best`` lies on its grid (default
+    :data:`TUNE_GRIDS` ``[kind]``): ``"interior"``, ``"bound"`` (at a grid edge that is a
+    physical bound, :data:`PARAMETER_BOUNDS`: the grid cannot go further), ``"edge"`` (at a grid
+    edge inside the physical bounds: widen the grid and tune again) or ``"fixed"`` (a
+    one-value axis, not tuned)."""
+    grid = TUNE_GRIDS[kind] if grid is None else grid
+    out: dict[str, str] = {}
+    for key, values in grid.items():
+        vals = sorted(float(v) for v in values)
+        v = float(best[key])
+        lo, hi = PARAMETER_BOUNDS.get(key, (-math.inf, math.inf))
+        if len(vals) < 2:
+            out[key] = "fixed"
+        elif _close(v, vals[0]):
+            out[key] = "bound" if v <= lo or _close(v, lo) else "edge"
+        elif _close(v, vals[-1]):
+            out[key] = "bound" if v >= hi or _close(v, hi) else "edge"
+        else:
+            out[key] = "interior"
+    return out
 
 
 def tuned_specs(settings: Mapping[str, Mapping[str, float]] | None = None) -> list[Any]:
@@ -255,21 +317,59 @@ def ood_cases(n: int = 8, seed: int = OOD_SEED) -> dict[str, dict[str, Any]]:
     return out
 
 
+def _fmt(v: float) -> str:
+    """A setting as Python source: multiples of pi/6 (speeds) as ``k * _PI / 6`` reduced, else repr."""
+    k = v / (_PI / 6)
+    if abs(v) > 0.5 and abs(k - round(k)) < 1e-9:
+        n, d = int(round(k)), 6
+        g = math.gcd(n, d)
+        n, d = n // g, d // g
+        return ("_PI" if n == 1 else f"{n} * _PI") + ("" if d == 1 else f" / {d}")
+    return repr(v) if v != int(v) or abs(v) < 1e3 else f"{v / 1e3:g}e3"
+
+
+def settings_source(found: Mapping[str, Mapping[str, float]]) -> str:
+    """``TUNED_SETTINGS = {...}`` as Python source, to paste into this module."""
+    lines = ["TUNED_SETTINGS: dict[str, dict[str, float]] = {"]
+    for kind, s in found.items():
+        body = ", ".join(f"{k!r}: {_fmt(float(v))}".replace("'", '"') for k, v in s.items())
+        lines.append(f'    "{kind}": {{{body}}},')
+    lines.append("}")
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m agents.baselines tune [KIND ...]``: run the search and print TUNED_SETTINGS."""
+    """``python -m agents.baselines tune [KIND ...]``: run the search of every controller (or the
+    ones named), print each best setting, its mean return and where it lies on its grid
+    (:func:`edge_report`), and the ``TUNED_SETTINGS`` block to paste. Exit status 0; 3 if an
+    optimum sits at a grid edge that is not a physical bound (widen that grid)."""
+    import time
+
     args = list(sys.argv[1:] if argv is None else argv)
-    if not args or args[0] != "tune":
+    if not args or args[0] != "tune" or any(a not in TUNE_GRIDS for a in args[1:]):
         print("usage: python -m agents.baselines tune [" + " ".join(TUNE_GRIDS) + "]", file=sys.stderr)
         return 2
     kinds = args[1:] or list(TUNE_GRIDS)
     found = {}
+    open_edges = []
+    t_all = time.perf_counter()
     for kind in kinds:
+        t0 = time.perf_counter()
         best, score, allres = tune(kind)
         n_set = len(allres)
-        print(f"{kind}: best of {n_set} settings, mean return {score:.1f} on seeds {TUNE_SEED}..{TUNE_SEED + TUNE_SCENARIOS - 1}",
-              flush=True)
+        print(f"{kind}: best of {n_set} settings, mean return {score:.1f} on seeds {TUNE_SEED}..{TUNE_SEED + TUNE_SCENARIOS - 1} "
+              f"({time.perf_counter() - t0:.0f} s)", flush=True)
+        for key, where in edge_report(kind, best).items():
+            print(f"    {key} = {best[key]:.6g}: {where}" + ("  <- AT A GRID EDGE: widen the grid" if where == "edge" else ""),
+                  flush=True)
+            if where == "edge":
+                open_edges.append(f"{kind}.{key}")
         found[kind] = best
-    print("TUNED_SETTINGS = " + repr(found))
+    print(f"total {time.perf_counter() - t_all:.0f} s")
+    print(settings_source(found))
+    if open_edges:
+        print("optima at grid edges inside the physical bounds: " + ", ".join(open_edges), file=sys.stderr)
+        return 3
     return 0
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from agents import baselines as bl
 from agents import evaluation as ev
-from agents.controllers import StartupRule
+from agents.controllers import SoftTorque, StartupRule
 from agents.heuristics import ConstantSetpoints
 from agents.seeds import EVAL_SEED_OFFSET, TEST_SEED
 from drill_env.envs.config import DEFAULT_SCENARIO_RANGES, OPTION_LIMITS, EnvConfig
@@ -52,6 +52,15 @@ def test_tune_returns_the_setting_with_the_best_mean_return_on_training_seeds():
     assert best == allres[int(np.argmax(means))][0] and score == max(m for _, m in allres)
 
 
+def test_tune_runs_soft_torque_as_the_soft_torque_policy_on_the_stiff_rig():
+    grid = {"table_speed_rad_s": (7 * math.pi / 3,), "wob_n": (70e3,), "gain_rad_s_per_kn_m": (0.0, 1.5),
+            "filter_steps": (3.0,)}
+    _, _, allres = bl.tune("soft_torque", grid, KW, seed=1, n=2)
+    for s, m in allres:
+        r = ev.evaluate_policy(ev.PolicySpec(SoftTorque(**s)), KW, 1, 2, {})
+        assert m == pytest.approx(np.mean([x.metrics["return"] for x in r]), rel=1e-12, abs=1e-9)
+
+
 def test_tune_refuses_non_training_seeds():
     with pytest.raises(ValueError, match="training seeds"):
         bl.tune("soft_speed", env_kwargs=KW, seed=TEST_SEED, n=2)
@@ -69,6 +78,54 @@ def test_tuned_settings_are_points_of_the_documented_grids():
     assert [s.name for s in specs] == [f"{k}_tuned" for k in bl.TUNED_SETTINGS]
     soft = [s for s in specs if s.name == "soft_speed_tuned"][0]
     assert soft.env_kwargs == {"top_drive_mode": "soft"}
+    st = [s for s in specs if s.name == "soft_torque_tuned"][0]
+    assert st.env_kwargs == {}  # a setpoint policy on the env's own (stiff) top drive
+    assert isinstance(st.policy, SoftTorque) and st.policy.gain == bl.TUNED_SETTINGS["soft_torque"]["gain_rad_s_per_kn_m"]
+
+
+def test_edge_report_flags_optima_at_grid_edges_that_are_not_physical_bounds():
+    grid = {"table_speed_rad_s": (math.pi, 7 * math.pi / 3), "wob_n": (40e3, 55e3, 70e3),
+            "gain_rad_s_per_kn_m": (0.0, 1.0, 2.0), "filter_steps": (5.0, 10.0), "threshold": (0.5,)}
+    best = {"table_speed_rad_s": 7 * math.pi / 3, "wob_n": 40e3, "gain_rad_s_per_kn_m": 2.0, "filter_steps": 10.0,
+            "threshold": 0.5}
+    assert bl.edge_report("soft_torque", best, grid) == {
+        "table_speed_rad_s": "bound",  # top of the action box
+        "wob_n": "edge",  # 40 kN: the box goes down to 10 kN
+        "gain_rad_s_per_kn_m": "edge",  # the largest gain of the grid: no physical bound above
+        "filter_steps": "edge",
+        "threshold": "fixed"}
+    best.update(gain_rad_s_per_kn_m=1.0, wob_n=55e3)
+    rep = bl.edge_report("soft_torque", best, grid)
+    assert rep["gain_rad_s_per_kn_m"] == "interior" and rep["wob_n"] == "interior"
+    assert bl.edge_report("soft_torque", {**best, "gain_rad_s_per_kn_m": 0.0}, grid)["gain_rad_s_per_kn_m"] == "bound"
+    assert bl.edge_report("soft_torque", {**best, "filter_steps": 5.0}, grid)["filter_steps"] == "edge"
+
+
+def test_every_tuned_optimum_is_interior_or_at_a_physical_bound():
+    for kind, s in bl.TUNED_SETTINGS.items():
+        rep = bl.edge_report(kind, s)
+        assert "edge" not in rep.values(), (kind, rep)
+
+
+def test_tune_command_prints_edges_and_a_settings_block_that_reads_back(monkeypatch, capsys):
+    at_edge = {**bl.TUNED_SETTINGS["soft_torque"], "gain_rad_s_per_kn_m": max(bl.TUNE_GRIDS["soft_torque"]["gain_rad_s_per_kn_m"])}
+    monkeypatch.setattr(bl, "tune", lambda kind: (at_edge, 1.5, [(at_edge, 1.5)]))
+    assert bl.main(["tune", "soft_torque"]) == 3
+    out = capsys.readouterr().out
+    assert "gain_rad_s_per_kn_m" in out and "AT A GRID EDGE" in out
+    block = out[out.index("TUNED_SETTINGS"):]
+    ns: dict = {"_PI": math.pi}
+    exec(block, ns)
+    assert ns["TUNED_SETTINGS"]["soft_torque"] == pytest.approx(at_edge, rel=1e-6)
+    monkeypatch.setattr(bl, "tune", lambda kind: (bl.TUNED_SETTINGS[kind], 0.0, []))
+    assert bl.main(["tune"]) == 0
+    ns = {"_PI": math.pi}
+    out = capsys.readouterr().out
+    exec(out[out.index("TUNED_SETTINGS"):], ns)
+    assert list(ns["TUNED_SETTINGS"]) == list(bl.TUNE_GRIDS)  # one run re-tunes every controller
+    for kind, s in bl.TUNED_SETTINGS.items():
+        assert ns["TUNED_SETTINGS"][kind] == pytest.approx(s, rel=1e-6)
+    assert bl.main(["tune", "no_such_rule"]) == 2
 
 
 def test_ood_options_lie_outside_the_training_distribution():
@@ -130,3 +187,8 @@ def test_policy_report_has_the_oracle_the_tuned_controllers_and_the_ood_section(
     assert "## Out-of-distribution scenarios (reported apart)" in text
     assert set(data["ood"]["sets"]) == {"ood_long_", "ood_hard_"}
     assert {e["scenario"] for e in data["ood"]["episodes"]} == set(bl.ood_cases(2))
+    assert "| soft_torque |" in text and "| soft_torque_tuned |" in text
+    for prefix, fig in (("ood_long_", "pareto_ood_long.png"), ("ood_hard_", "pareto_ood_hard.png")):
+        assert data["ood"]["sets"][prefix]["figure"] == fig
+        assert f"]({fig})" in text and (tmp_path / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert text.index("pareto_ood_long.png") > text.index("## Out-of-distribution scenarios")
