@@ -332,8 +332,12 @@ def settings_source(found: Mapping[str, Mapping[str, float]]) -> str:
     """``TUNED_SETTINGS = {...}`` as Python source, to paste into this module."""
     lines = ["TUNED_SETTINGS: dict[str, dict[str, float]] = {"]
     for kind, s in found.items():
-        body = ", ".join(f"{k!r}: {_fmt(float(v))}".replace("'", '"') for k, v in s.items())
-        lines.append(f'    "{kind}": {{{body}}},')
+        items = [f'"{k}": {_fmt(float(v))}' for k, v in s.items()]
+        line = f'    "{kind}": {{' + ", ".join(items) + "},"
+        if len(line) <= 120:
+            lines.append(line)
+        else:  # one parameter a line
+            lines += [f'    "{kind}": {{', *(f"        {it}," for it in items), "    },"]
     lines.append("}")
     return "\n".join(lines)
 
