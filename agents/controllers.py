@@ -4,10 +4,10 @@
   rotary speed, ease the WOB while the torque swings; otherwise creep the WOB back up for ROP),
   using only what a rig measures (``"surface"`` observations suffice).
 * :class:`StartupRule`: spin up on a light bit until it cuts steadily, then load it.
-* :class:`SoftTorque`: soft-torque top-drive control (Kyllingstad and Nessjoen 2009, SPE
-  119660): the measured surface torque's deviation from its running mean is fed back into the
-  speed command, so that the top drive gives way to torque fluctuations; a setpoint policy on
-  the env's (stiff) top drive, at the 1 s control interval.
+* :class:`SoftTorque`: soft-torque top-drive control (Runia et al. 2013; Kyllingstad and
+  Nessjoen 2009, SPE 119660): the measured surface torque's deviation from its running mean
+  is fed back into the speed command, so that the top drive gives way to torque fluctuations;
+  a setpoint policy on the env's (stiff) top drive, at the 1 s control interval.
 * Soft-speed (impedance-matched PI) top-drive control is a property of the surface boundary,
   not a setpoint policy: evaluate it with the env keyword ``top_drive_mode="pi"``
   (docs/model.md Eq. M14) and any setpoint policy, e.g. ``nominal``.
@@ -158,9 +158,10 @@ class StartupRule:
 class SoftTorque:
     """Soft-torque top-drive control: the speed command gives way to surface-torque fluctuations.
 
-    Field soft-torque systems (NOV SoftTorque; Kyllingstad and Nessjoen 2009, "A new stick-slip
-    prevention system", SPE 119660; Runia et al. 2013) add a high-pass filtered surface-torque
-    signal to the top drive's speed reference: when the torque rises (the string winds up as
+    Field soft-torque systems (Shell's Soft Torque Rotary System, Runia et al. 2013, SPE 163548;
+    NOV SoftTorque; Kyllingstad and Nessjoen 2009, "A new stick-slip prevention system", SPE
+    119660, set them against the impedance-matched speed loop that is the env's soft-speed mode)
+    add a high-pass filtered surface-torque signal to the top drive's speed reference: when the torque rises (the string winds up as
     the bit slows) the top drive slows, when it falls the top drive speeds up, so the string's
     torsional waves are absorbed at the surface instead of reflected.
 
