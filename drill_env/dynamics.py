@@ -27,12 +27,17 @@ from .params import UNCERTAIN_PARAMETERS, UNCERTAIN_SPREAD, ModelParams, Operati
 from .schema import ST
 from .simulator import BatchSimulator, Trajectory, steady_state
 
-__all__ = ["MapConfig", "map_config", "stability_map", "vibration_cost", "sensitivity", "SENSITIVITY_PARAMETERS",
+__all__ = ["MapConfig", "map_config", "MAP_DURATION_S", "stability_map", "vibration_cost", "sensitivity", "SENSITIVITY_PARAMETERS",
            "CONCLUSIONS", "KICK_RAD"]
 
 RPM = 2.0 * math.pi / 60.0
 KICK_RAD = 1e-3
 """Twist perturbation of the perturbed steady starts, rad."""
+MAP_DURATION_S = 1000.0
+"""Length of each stability-map run, s (statistics over the second half). Long enough for the
+slowest unstable root (the torsional branch at high WOB grows at 0.005-0.07 1/s, docs/model.md
+Sec. 10.1) to reach stick-slip from the 1e-3 rad kick: with 200 s runs the two starts agreed at
+82 % of the grid points, with 600 s at 98 %, with 1000 s at 100 % (measured Dec 2026)."""
 
 
 @dataclass(frozen=True)
@@ -55,12 +60,12 @@ class MapConfig:
 
 
 def map_config(quick: bool = False) -> MapConfig:
-    """The report's grid (7 speeds 10-70 rpm x 7 WOB 10-70 kN x 1000, 3000, 6000 m, 200 s) or
+    """The report's grid (7 speeds 10-70 rpm x 7 WOB 10-70 kN x 1000, 3000, 6000 m, MAP_DURATION_S) or
     a reduced one for tests/CI."""
     if quick:
         return MapConfig((1000.0, 6000.0), (10 * RPM, 40 * RPM, 70 * RPM), (10e3, 70e3), 60.0, True)
     return MapConfig((1000.0, 3000.0, 6000.0), tuple(r * RPM for r in range(10, 71, 10)),
-                     tuple(w * 1e3 for w in range(10, 71, 10)), 200.0)
+                     tuple(w * 1e3 for w in range(10, 71, 10)), MAP_DURATION_S)
 
 
 def _late_stats(params: Sequence[ModelParams], ops: Sequence[OperatingPoint], duration_s: float, start: str,

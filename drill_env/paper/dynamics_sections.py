@@ -103,9 +103,10 @@ def stability_section(results: dict[str, Any]) -> ReportSection | None:
         "drilling is unstable there.",
         "",
         f"- The two starts agree within 0.1 at {100 * m['agreement']:.0f} % of the grid points "
-        "(the acceptance asks for 90 %). Where they differ the model is bistable: mostly at high speed and high "
-        "WOB, where the large stick-slip cycle a start from rest falls into coexists with stable steady drilling "
-        "(a subcritical loss of stability, as in velocity-weakening models of drill strings).",
+        f"(the acceptance asks for 90 %){_disagreements(m)} The runs are long because the slowest unstable root "
+        "(the torsional branch at high WOB, below) needs hundreds of seconds to grow from the kick to stick-slip: "
+        "with 200 s runs the starts agreed at only 82 % of the points, the kicked steady starts not yet stuck "
+        "(drill_env/dynamics.py `MAP_DURATION_S`). Smooth drilling is not an absorbing state.",
         "",
         "| length | critical table speed (rpm) per WOB " + " ".join(f"{w / 1e3:.0f} kN" for w in m["wobs_n"]) + " |",
         "|---|---|",
@@ -119,6 +120,21 @@ def stability_section(results: dict[str, Any]) -> ReportSection | None:
     if lin:
         lines += _linear_lines(m, lin)
     return ReportSection("Stability map (self-excited stick-slip)", "\n".join(lines), (("dynamics_stability_map", "stability map"),))
+
+
+def _disagreements(m: dict[str, Any]) -> str:
+    """'.' if the starts agree everywhere, else '; they differ at ...' naming each point."""
+    pts = []
+    for mp in m["maps"]:
+        for i, om in enumerate(m["speeds_rad_s"]):
+            for j, w in enumerate(m["wobs_n"]):
+                r, s = mp["stuck_rest"][i][j], mp["stuck_steady"][i][j]
+                if abs(r - s) > 0.1:
+                    pts.append(f"{mp['length_m']:.0f} m, {_rpm(om)} rpm, {w / 1e3:.0f} kN (rest {r:.2f}, steady {s:.2f})")
+    if not pts:
+        return "."
+    return ("; they differ at " + "; ".join(pts) + ": there the stick-slip cycle a start from rest falls into coexists "
+            "with steady drilling that is stable or grows too slowly to stick within the run (bistability).")
 
 
 def _rpm_or(c: float | None, none: str) -> str:
@@ -148,22 +164,16 @@ def _linear_lines(m: dict[str, Any], lin: dict[str, Any]) -> list[str]:
                          f"| {_rpm_or(lm['critical_speed_rad_s'][j], '>150')} "
                          f"| {_rpm_or(lm['axial_critical_speed_rad_s'][j], '>150')} "
                          f"| {_rpm_or(lm['torsional_critical_speed_rad_s'][j], '>150')} |")
-    lines += ["", "Where they agree: the fast regenerative axial instability (growth 0.3-0.9 1/s at 1.2-1.9 Hz) covers "
-              "the low speeds at every WOB and ends at a critical speed that falls with length (about 45 rpm at "
-              "1000 m, 40 at 3000 m, 35 at 6000 m, nearly independent of WOB); the simulated map's stick-slip and "
-              "bounce from the kicked start lie at the low speeds this branch makes unstable, and at high WOB the "
-              "map's critical speed is the first grid speed above it (at 6000 m: 40 rpm against 35 rpm). At low WOB "
-              "the map's critical speed is lower (20 rpm at 6000 m, 10-20 kN): there the axial chatter between it "
-              "and the linear boundary saturates without sticking. Where they differ: (i) the torsional branch "
-              "(the string's mode, at its natural frequency) is weakly unstable at high WOB at every speed to "
-              "150 rpm (growth about 0.005-0.07 1/s, rising with WOB, falling with length), while the map calls "
-              "those points smooth: in a run of the map's length the kick grows (6000 m, 70 kN, 70 rpm: 0.033 1/s, "
-              "a factor of about 700 in 200 s, measured in the simulation too) but the bit does not yet stop, so "
-              "the stuck fraction is zero; the map measures stick-slip within its run, not linear stability. "
-              "(ii) At low WOB the torsional branch is damped (the mud's c_tor wins) and the linear boundary is "
-              "the axial one. (iii) The start from rest also finds the large stick-slip cycle coexisting with "
-              "stable or weakly unstable steady drilling at high speed and WOB (bistability), which no linear "
-              "analysis can see; and the paper's profile, which the map includes and the linear model does not, "
+    lines += ["", "The two branches: the fast regenerative axial instability (growth 0.3-0.9 1/s at 1.2-1.9 Hz) makes "
+              "the low speeds unstable at every WOB, up to a critical speed that falls with length and hardly moves "
+              "with WOB; the torsional branch (the string's mode, near its natural frequency) is damped at low WOB "
+              "(the mud's c_tor wins) and weakly unstable at high WOB to 150 rpm and beyond (growth about "
+              "0.005-0.07 1/s, rising with WOB, falling with length). The simulated map agrees where it shows "
+              "stick-slip up to the top speed at high WOB (the torsional root). It differs in two ways. At low WOB "
+              "its critical speed can lie below the linear axial boundary: there the axial chatter saturates without "
+              "sticking the bit (the map counts stuck time, not axial motion). Where the torsional root is unstable "
+              "but the map is smooth, the torsional oscillation saturates below the stick amplitude or has not grown "
+              "to it within the run. And the paper's profile, which the map includes and the linear model does not, "
               "forces the torque at n_bit times the table speed."]
     return lines
 
