@@ -9,6 +9,7 @@ per-substep Python anywhere.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from typing import Any
@@ -19,69 +20,33 @@ from .. import kernel as K
 from ..schema import P, S
 from ..simulator import BatchSimulator
 from .config import EnvConfig, Scenario, speed_loop_gains
+from .observations import (
+    AGE_SCALE_S,
+    FORCE_SCALE_N,
+    LENGTH_SCALE_M,
+    OBS_BOUND,
+    OBSERVATIONS,
+    SENSOR_NOISE,
+    TORQUE_SCALE_N_M,
+    TWO_PI,  # noqa: F401  (re-exported: core.TWO_PI)
+    ObservationPlan,
+    observation_rows,
+    resolve_scale,
+)
 from .reward import interval_stats, reward_terms, stick_slip_severity_index
 
 __all__ = ["DrillBatch", "OBSERVATION_FIELDS", "REWARD_TERMS", "SENSOR_NOISE", "SUMMARY_KEYS", "TORQUE_SCALE_N_M",
-           "FORCE_SCALE_N", "OBS_BOUND", "action_to_setpoints", "setpoints_to_action", "observation_fields"]
+           "FORCE_SCALE_N", "LENGTH_SCALE_M", "AGE_SCALE_S", "OBS_BOUND", "action_to_setpoints", "setpoints_to_action",
+           "observation_fields"]
 
-TWO_PI = 2.0 * math.pi
-TORQUE_SCALE_N_M = 10e3
-"""Torques in observations are divided by this, N m."""
-FORCE_SCALE_N = 50e3
-"""Forces (WOB, bit force) in observations are divided by this, N."""
-LENGTH_SCALE_M = 5000.0
-"""String length in observations is divided by this, m."""
-OBS_BOUND = 10.0
-"""Observations are clipped to [-OBS_BOUND, OBS_BOUND]."""
-
-_SURFACE = (
-    ("table_speed", "mean rotary-table speed over the interval / 2 pi (rev/s)"),
-    ("surface_torque_mean", "mean surface (string) torque / 10 kN m"),
-    ("surface_torque_std", "standard deviation of surface torque over the interval / 10 kN m"),
-    ("surface_torque_peak", "largest |surface torque| in the interval / 10 kN m"),
-    ("surface_torque_min", "smallest surface torque in the interval / 10 kN m"),
-    ("wob", "mean hook-load WOB reading F_s = k_d (X_h - X) over the interval (a measurement, not the setpoint) / 50 kN"),
-    ("rop", "rate of penetration over the interval / rop_ref_m_h"),
-    ("surface_power", "mean surface power (torque x table speed) / power_ref_w"),
-    ("prev_table_speed_action", "table-speed setpoint of the previous step, in action units [-1, 1]"),
-    ("prev_wob_action", "WOB setpoint of the previous step, in action units [-1, 1]"),
-    ("string_length", "drill-pipe length / 5000 m"),
-    ("time_fraction", "elapsed fraction of the episode, [0, 1]"),
-)
-_DOWNHOLE = (
-    ("bit_speed_mean", "mean bit speed / 2 pi (rev/s)"),
-    ("bit_speed_std", "standard deviation of bit speed / 2 pi"),
-    ("bit_speed_min", "smallest bit speed in the interval / 2 pi"),
-    ("bit_speed_max", "largest bit speed in the interval / 2 pi"),
-    ("stuck_fraction", "fraction of the interval the bit was stuck"),
-    ("stick_onsets", "stick onsets in the interval (count)"),
-    ("x_min", "smallest axial displacement x / s0 (bounce when <= -1)"),
-    ("x_max", "largest axial displacement x / s0"),
-    ("bounce", "bounce area in the interval / (s0 x interval): mean excess below -s0, in s0"),
-    ("bit_force_mean", "mean dynamic bit force (downhole WOB) / 50 kN"),
-    ("bit_force_min", "smallest bit force / 50 kN"),
-    ("bit_force_max", "largest bit force / 50 kN"),
-    ("torque_on_bit_mean", "mean torque on bit / 10 kN m"),
-    ("downhole_age", "age of the downhole values above (telemetry latency + time since the last update) / 10 s"),
-)
+OBSERVATION_MODES = ("surface", "downhole", "downhole_ideal")
 OBSERVATION_FIELDS: dict[str, tuple[tuple[str, str], ...]] = {
-    "surface": _SURFACE, "downhole": _SURFACE + _DOWNHOLE, "downhole_ideal": _SURFACE + _DOWNHOLE}
+    mode: tuple((o.name, f"{o.doc} ({o.scale_doc})") for o in observation_rows(mode)) for mode in OBSERVATION_MODES}
 """Observation fields (name, meaning and scaling) per observation mode, in vector order
-(``action_mode="tuning"`` appends ``prev_tuning_action``; :func:`observation_fields`)."""
-_TUNING_FIELD = ("prev_tuning_action", "speed-loop tuning of the previous step, action units (-1 soft, +1 stiff)")
-N_SURFACE = len(_SURFACE)
-N_DOWNHOLE = len(_DOWNHOLE) - 1  # downhole statistics (without their age)
-AGE_SCALE_S = 10.0
-
-SENSOR_NOISE: dict[str, tuple[float, str]] = {
-    "table_speed": (0.5 * TWO_PI / 60.0, "rad/s (0.5 rpm: encoder and speed estimate)"),
-    "surface_torque": (200.0, "N m (each torque statistic; ~1-2 % of a top drive's torque-sub reading)"),
-    "wob": (1000.0, "N (hook-load cell and deadline sensor)"),
-    "rop": (1.0, "m/h (block-position differentiation)"),
-    "surface_power": (2000.0, "W"),
-}
-"""Standard deviation of the Gaussian noise on each surface measurement (``sensor_noise=True``),
-physical units; one independent draw per field and step from the env's ``np_random``."""
+(``action_mode="tuning"`` appends ``prev_tuning_action``; :func:`observation_fields`), from
+the one table :data:`drill_env.envs.observations.OBSERVATIONS`."""
+N_SURFACE = sum(o.group == "surface" for o in OBSERVATIONS)
+N_DOWNHOLE = sum(o.group == "downhole" for o in OBSERVATIONS)  # downhole statistics (without their age)
 
 REWARD_TERMS = ("rop", "stick_slip", "bounce", "effort", "mse", "wear", "damage", "torque_limit", "failure")
 """Reward terms in ``info["reward_terms"]`` (signed contributions; they sum to the reward)."""
@@ -128,21 +93,19 @@ _EP_KEYS = (
 
 def observation_fields(cfg: EnvConfig) -> tuple[tuple[str, str], ...]:
     """Observation fields of a config, in vector order (mode, and the tuning action's field)."""
-    f = OBSERVATION_FIELDS[cfg.observation_mode]
-    return f + (_TUNING_FIELD,) if cfg.action_mode == "tuning" else f
+    return tuple((o.name, f"{o.doc} ({o.scale_doc})") for o in observation_rows(cfg.observation_mode, cfg.action_mode))
 
 
 def sensor_noise_std(cfg: EnvConfig) -> np.ndarray:
-    """Noise standard deviation of each observation entry, observation units (0: exact)."""
-    n = len(observation_fields(cfg))
-    std = np.zeros(n)
+    """Noise standard deviation of each observation entry, observation units (0: exact):
+    the entry's ``SENSOR_NOISE`` level divided by its scale."""
+    rows = observation_rows(cfg.observation_mode, cfg.action_mode)
+    std = np.zeros(len(rows))
     if not cfg.sensor_noise:
         return std
-    std[0] = SENSOR_NOISE["table_speed"][0] / TWO_PI
-    std[1:5] = SENSOR_NOISE["surface_torque"][0] / TORQUE_SCALE_N_M
-    std[5] = SENSOR_NOISE["wob"][0] / FORCE_SCALE_N
-    std[6] = SENSOR_NOISE["rop"][0] / cfg.rop_ref_m_h
-    std[7] = SENSOR_NOISE["surface_power"][0] / cfg.power_ref_w
+    for j, o in enumerate(rows):
+        if o.noise:
+            std[j] = SENSOR_NOISE[o.noise][0] / resolve_scale(o, cfg)
     return std
 
 
@@ -238,6 +201,23 @@ class DrillBatch:
         self._dh_step = np.zeros(self.n, dtype=np.int64)  # step of the interval the held values describe
         self._noise_std = sensor_noise_std(cfg)
         self._noisy = np.flatnonzero(self._noise_std > 0)
+        self._noisy_std = self._noise_std[self._noisy]
+        # the observation vector from the one table (observations.OBSERVATIONS): the downhole
+        # block is computed per interval (and delayed as telemetry), the rest at observation time
+        rows = observation_rows(mode, cfg.action_mode)
+        dh = [j for j, o in enumerate(rows) if o.group == "downhole"]
+        main = [j for j, o in enumerate(rows) if o.group != "downhole"]
+        self._plan = ObservationPlan(tuple(rows[j] for j in main), main, cfg)
+        self._dh_plan = ObservationPlan(tuple(rows[j] for j in dh), list(range(len(dh))), cfg)
+        self._dh_cols = slice(dh[0], dh[-1] + 1) if dh else slice(0, 0)
+        assert len(dh) in (0, N_DOWNHOLE) and dh == list(range(self._dh_cols.start, self._dh_cols.stop))
+        lo, hi = _lo_hi(cfg)
+        self._sp_lo, self._sp_span = lo, hi - lo
+        self._next_change = np.full(self.n, math.inf)  # time of each scenario's next formation change, s
+        self._base_params: list[Any] = [None] * self.n  # each scenario's parameters at reset (first layer)
+        self._reset_derived: list[Any] = [None] * self.n
+        self._all = np.arange(self.n)
+        self._no_reason = np.full(self.n, "", dtype=object)
 
     # ---- actions ---------------------------------------------------------------------------
     def action_to_setpoints(self, action: np.ndarray) -> np.ndarray:
@@ -279,6 +259,9 @@ class DrillBatch:
         for b, p, s in zip(idx, params, scenarios):
             dq = p.derived()
             self.scenarios[b] = s
+            self._base_params[b] = p
+            self._reset_derived[b] = dq
+            self._next_change[b] = s.formation[0][0] if s.formation else math.inf
             self.yield_n_m[b] = dq.torsional_yield_n_m
             self.ktor[b] = dq.torsional_stiffness_n_m_rad
             self.impedance[b] = dq.torsional_impedance_n_m_s_rad
@@ -309,65 +292,49 @@ class DrillBatch:
         return self._observe(st, ix, np.ones(len(ix), dtype=bool))
 
     # ---- observation -----------------------------------------------------------------------
-    def _downhole_now(self, st: np.ndarray, ix: np.ndarray) -> np.ndarray:
+    def _downhole_now(self, st: np.ndarray, ix: np.ndarray | slice) -> np.ndarray:
         """Downhole statistics of the interval (n_ix, N_DOWNHOLE), observation units."""
+        out = np.empty((st.shape[0], N_DOWNHOLE))
         t = np.maximum(st[:, K.ST.TIME], 1e-12)
-        om_mean = st[:, K.ST.OM_INT] / t
-        s0 = self.s0[ix]
-        return np.stack([
-            om_mean / TWO_PI,
-            np.sqrt(np.maximum(0.0, st[:, K.ST.OM_SQ] / t - om_mean**2)) / TWO_PI,
-            st[:, K.ST.OM_MIN] / TWO_PI,
-            st[:, K.ST.OM_MAX] / TWO_PI,
-            st[:, K.ST.STUCK_TIME] / t,
-            st[:, K.ST.ONSETS],
-            st[:, K.ST.X_MIN] / s0,
-            st[:, K.ST.X_MAX] / s0,
-            st[:, K.ST.BOUNCE_AREA] / (s0 * t),
-            st[:, K.ST.F_INT] / t / FORCE_SCALE_N,
-            st[:, K.ST.F_MIN] / FORCE_SCALE_N,
-            st[:, K.ST.F_MAX] / FORCE_SCALE_N,
-            st[:, K.ST.TB_INT] / t / TORQUE_SCALE_N_M,
-        ], axis=1)
+        self._dh_plan.fill(out, st, t, self.s0[ix], self.prev_action[ix])
+        return out
 
-    def _observe(self, st: np.ndarray, ix: np.ndarray, draw: np.ndarray) -> np.ndarray:
-        """Observations of scenarios ``ix`` from interval statistics ``st``; sensor noise is
-        drawn (from each scenario's generator) where ``draw`` is set."""
+    def _observe(self, st: np.ndarray, ix: np.ndarray | slice, draw: np.ndarray) -> np.ndarray:
+        """Observations of scenarios ``ix`` (indices, or ``slice(None)`` for all) from interval
+        statistics ``st``; sensor noise is drawn (from each scenario's generator) where ``draw``
+        is set."""
         cfg = self.cfg
+        m = st.shape[0]
         t = np.maximum(st[:, K.ST.TIME], 1e-12)
-        ts_mean = st[:, K.ST.TS_INT] / t
-        cols = [
-            st[:, K.ST.OMRT_INT] / t / TWO_PI,
-            ts_mean / TORQUE_SCALE_N_M,
-            np.sqrt(np.maximum(0.0, st[:, K.ST.TS_SQ] / t - ts_mean**2)) / TORQUE_SCALE_N_M,
-            st[:, K.ST.TS_MAX] / TORQUE_SCALE_N_M,
-            st[:, K.ST.TS_MIN] / TORQUE_SCALE_N_M,
-            st[:, K.ST.FS_INT] / t / FORCE_SCALE_N,
-            (st[:, K.ST.SURF_END] - st[:, K.ST.SURF_START]) / t * 3600.0 / cfg.rop_ref_m_h,
-            st[:, K.ST.SURF_ENERGY] / t / cfg.power_ref_w,
-            self.prev_action[ix, 0],
-            self.prev_action[ix, 1],
-            self.length_m[ix] / LENGTH_SCALE_M,
-            self.steps[ix] / self.max_steps,
-        ]
-        obs = np.stack(cols, axis=1)
+        obs = np.empty((m, self.obs_dim))
+        steps = self.steps[ix]
+        env: dict[str, Any] = {"length_m": self.length_m[ix], "steps": steps, "max_steps": self.max_steps}
         if self.downhole:
-            age = (self.steps[ix] - self._dh_step[ix]) * cfg.control_interval_s / AGE_SCALE_S
-            obs = np.concatenate([obs, self._dh_held[ix], age[:, None]], axis=1)
-        if self.action_dim == 3:
-            obs = np.concatenate([obs, self.prev_action[ix, 2:3]], axis=1)
+            env["age_s"] = (steps - self._dh_step[ix]) * cfg.control_interval_s
+            obs[:, self._dh_cols] = self._dh_held[ix]
+        self._plan.fill(obs, st, t, self.s0[ix], self.prev_action[ix], env)
         if self._noisy.size and self.rng_of is not None:
-            for j, b in enumerate(ix):
-                if draw[j]:
-                    obs[j, self._noisy] += self._noise_std[self._noisy] * self.rng_of(int(b)).standard_normal(self._noisy.size)
-        obs = np.nan_to_num(obs, nan=0.0, posinf=OBS_BOUND, neginf=-OBS_BOUND)
-        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+            rows = np.flatnonzero(draw)
+            if rows.size:
+                b_of = self._all[ix]
+                z = np.empty((rows.size, self._noisy.size))
+                for r, j in enumerate(rows):
+                    self.rng_of(int(b_of[j])).standard_normal(out=z[r])
+                if rows.size == m:
+                    obs[:, self._noisy] += self._noisy_std * z
+                else:
+                    obs[rows[:, None], self._noisy] += self._noisy_std * z
+        # clipped, and NaN-free: a NaN survives the clip, so one sum finds it (the clipped sum is finite)
+        np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
+        if math.isnan(obs.sum()):
+            obs[np.isnan(obs)] = 0.0
+        return obs.astype(np.float32)
 
     def _update_telemetry(self, st: np.ndarray) -> None:
         """Push this interval's downhole statistics into the telemetry line; deliver the values
         ``latency_steps`` old every ``period_steps`` steps (held in between)."""
-        ix = np.arange(self.n)
-        dh = self._downhole_now(st, ix)
+        ix = self._all
+        dh = self._downhole_now(st, slice(None))
         L = self.latency_steps
         self._dh_buf[ix, self.steps % (L + 1)] = dh
         due = self.steps % self.period_steps == 0
@@ -382,18 +349,24 @@ class DrillBatch:
         of the step; docs/env.md "Episodes in which conditions change")."""
         assert self.sim is not None
         t = self.steps * self.cfg.control_interval_s
-        for b in range(self.n):
+        due = self._next_change <= t + 1e-9
+        if not due.any():
+            return
+        for b in np.flatnonzero(due).tolist():
             s = self.scenarios[b]
-            if s is None:
-                continue
+            assert s is not None
             k = int(self.layer[b])
-            if k < len(s.formation) and s.formation[k][0] <= t[b] + 1e-9:
-                while k < len(s.formation) and s.formation[k][0] <= t[b] + 1e-9:
-                    k += 1
-                _, eps, mu = s.formation[k - 1]
-                self.sim.update_params(b, s.params(self.cfg, specific_energy_pa=eps, friction_mu=mu), slots=("EPS", "MU", "KC"))
-                self.eps[b] = eps
-                self.layer[b] = k
+            while k < len(s.formation) and s.formation[k][0] <= t[b] + 1e-9:
+                k += 1
+            _, eps, mu = s.formation[k - 1]
+            # the reset's parameters with the layer's rock: the same values as
+            # s.params(cfg, specific_energy_pa=eps, friction_mu=mu), without rebuilding them all
+            p0 = self._base_params[b]
+            p = dataclasses.replace(p0, rock=dataclasses.replace(p0.rock, specific_energy_pa=eps, friction_mu=mu))
+            self.sim.update_params(b, p, slots=("EPS", "MU", "KC"))
+            self.eps[b] = eps
+            self.layer[b] = k
+            self._next_change[b] = s.formation[k][0] if k < len(s.formation) else math.inf
 
     def _set_tuning(self, a: np.ndarray) -> None:
         """Speed-loop gains from the tuning action (blend soft -> stiff), bumpless: the integral
@@ -416,7 +389,7 @@ class DrillBatch:
         cfg = self.cfg
         live = np.ones(self.n, dtype=bool) if live is None else np.asarray(live, dtype=bool)
         a = np.clip(action, -1.0, 1.0)
-        sp = self.action_to_setpoints(a)
+        sp = self._sp_lo + (a[:, :2] + 1.0) * 0.5 * self._sp_span  # action_to_setpoints (a is clipped)
         sim = self.sim
         self._formation_changes()
         if self.action_dim == 3:
@@ -427,7 +400,6 @@ class DrillBatch:
         st = sim.stats
         err = sim.errors() != 0
         self.steps += 1
-        ix = np.arange(self.n)
         tint = np.maximum(st[:, K.ST.TIME], 1e-12)
         # ---- interval quantities
         rop_m_h = np.maximum(0.0, (st[:, K.ST.SURF_END] - st[:, K.ST.SURF_START]) / tint * 3600.0)
@@ -449,18 +421,32 @@ class DrillBatch:
         ok = ~err
         t_end = self.steps * cfg.control_interval_s
         e["surf_start"] = np.where(np.isnan(e["surf_start"]), st[:, K.ST.SURF_START], e["surf_start"])
-        e["surf_end"] = np.where(ok, st[:, K.ST.SURF_END], e["surf_end"])
-        e["time"] += np.where(ok, st[:, K.ST.TIME], 0.0)
-        e["stuck"] += np.where(ok, st[:, K.ST.STUCK_TIME], 0.0)
-        e["onsets"] += np.where(ok, onsets, 0.0)
-        e["bounce"] += np.where(ok, st[:, K.ST.BOUNCE_AREA], 0.0)
-        e["om_int"] += np.where(ok, st[:, K.ST.OM_INT], 0.0)
-        e["om_min"] = np.where(ok, np.minimum(e["om_min"], st[:, K.ST.OM_MIN]), e["om_min"])
-        e["om_max"] = np.where(ok, np.maximum(e["om_max"], st[:, K.ST.OM_MAX]), e["om_max"])
-        e["x_min"] = np.where(ok, np.minimum(e["x_min"], st[:, K.ST.X_MIN]), e["x_min"])
-        e["f_int"] += np.where(ok, st[:, K.ST.F_INT], 0.0)
-        e["bit_energy"] += np.where(ok, st[:, K.ST.BIT_ENERGY], 0.0)
-        e["ts_max"] = np.where(ok, np.maximum(e["ts_max"], st[:, K.ST.TS_MAX]), e["ts_max"])
+        if ok.all():  # the common case: the same sums without the masks
+            e["surf_end"] = st[:, K.ST.SURF_END].copy()
+            e["time"] += st[:, K.ST.TIME]
+            e["stuck"] += st[:, K.ST.STUCK_TIME]
+            e["onsets"] += onsets
+            e["bounce"] += st[:, K.ST.BOUNCE_AREA]
+            e["om_int"] += st[:, K.ST.OM_INT]
+            e["om_min"] = np.minimum(e["om_min"], st[:, K.ST.OM_MIN])
+            e["om_max"] = np.maximum(e["om_max"], st[:, K.ST.OM_MAX])
+            e["x_min"] = np.minimum(e["x_min"], st[:, K.ST.X_MIN])
+            e["f_int"] += st[:, K.ST.F_INT]
+            e["bit_energy"] += st[:, K.ST.BIT_ENERGY]
+            e["ts_max"] = np.maximum(e["ts_max"], st[:, K.ST.TS_MAX])
+        else:
+            e["surf_end"] = np.where(ok, st[:, K.ST.SURF_END], e["surf_end"])
+            e["time"] += np.where(ok, st[:, K.ST.TIME], 0.0)
+            e["stuck"] += np.where(ok, st[:, K.ST.STUCK_TIME], 0.0)
+            e["onsets"] += np.where(ok, onsets, 0.0)
+            e["bounce"] += np.where(ok, st[:, K.ST.BOUNCE_AREA], 0.0)
+            e["om_int"] += np.where(ok, st[:, K.ST.OM_INT], 0.0)
+            e["om_min"] = np.where(ok, np.minimum(e["om_min"], st[:, K.ST.OM_MIN]), e["om_min"])
+            e["om_max"] = np.where(ok, np.maximum(e["om_max"], st[:, K.ST.OM_MAX]), e["om_max"])
+            e["x_min"] = np.where(ok, np.minimum(e["x_min"], st[:, K.ST.X_MIN]), e["x_min"])
+            e["f_int"] += np.where(ok, st[:, K.ST.F_INT], 0.0)
+            e["bit_energy"] += np.where(ok, st[:, K.ST.BIT_ENERGY], 0.0)
+            e["ts_max"] = np.where(ok, np.maximum(e["ts_max"], st[:, K.ST.TS_MAX]), e["ts_max"])
         has_onset = ok & (onsets > 0)
         e["t_first_onset"] = np.where(has_onset & np.isnan(e["t_first_onset"]), t_end, e["t_first_onset"])
         # the first onset of an interval sits in the interval; count all but one toward the span
@@ -470,10 +456,12 @@ class DrillBatch:
         # ---- observation and info
         if self.downhole:
             self._update_telemetry(st)
-        obs = self._observe(st, ix, live)
-        if np.any(err):
-            obs[err] = np.clip(np.nan_to_num(obs[err]), -OBS_BOUND, OBS_BOUND)
-        reason = np.where(err, "simulation_error", np.where(twist_off, "twist_off", np.where(truncated, "time_limit", "")))
+        obs = self._observe(st, slice(None), live)  # NaN-free and clipped, also where err is set
+        if err.any() or twist_off.any() or truncated.any():
+            reason = np.where(err, "simulation_error", np.where(twist_off, "twist_off", np.where(truncated, "time_limit", "")))
+            reason = reason.astype(object)
+        else:
+            reason = self._no_reason.copy()
         metrics = self.episode_metrics()
         info: dict[str, Any] = dict(metrics)
         info["t_s"] = t_end.astype(float)
@@ -489,7 +477,7 @@ class DrillBatch:
             "wob_setpoint_n": sp[:, 1],
         }
         info["reward_terms"] = terms
-        info["termination_reason"] = reason.astype(object)
+        info["termination_reason"] = reason
         info["episode_summary"] = self.episode_summary_arrays(metrics)
         return obs, reward.astype(float), terminated, truncated, info
 
@@ -503,7 +491,9 @@ class DrillBatch:
             freq = np.where((n_on >= 2) & (span > 0), (n_on - 1) / np.where(span > 0, span, 1.0), 0.0)
             om_mean = e["om_int"] / t
             ssi = stick_slip_severity_index(e["om_max"], e["om_min"], om_mean)
-            drilled = np.nan_to_num(e["surf_end"] - e["surf_start"])
+            drilled = e["surf_end"] - e["surf_start"]
+            if not np.isfinite(drilled).all():
+                drilled = np.nan_to_num(drilled)
             rop_m_s = drilled / t
             mse = np.where(
                 drilled > 0,
@@ -545,7 +535,7 @@ class DrillBatch:
         the pipe's torsional yield and first torsional natural frequency."""
         s = self.scenarios[b]
         assert s is not None and self.sim is not None
-        dq = self.sim.params[b].derived()
+        dq = self._reset_derived[b]  # of the reset's parameters (a formation change alters neither value)
         return {
             "scenario": s.as_dict(),
             "torsional_yield_n_m": float(dq.torsional_yield_n_m),

@@ -39,6 +39,8 @@ def _scalarize(d: dict[str, Any], b: int) -> dict[str, Any]:
     for k, v in d.items():
         if isinstance(v, dict):
             out[k] = _scalarize(v, b)
+        elif isinstance(v, np.ndarray) and v.shape == (1,):
+            out[k] = v.tolist()[0]  # a Python scalar, as .item() gives (the single env: b = 0)
         else:
             x = v[b]
             out[k] = x.item() if hasattr(x, "item") else x

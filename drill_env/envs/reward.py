@@ -143,14 +143,16 @@ def reward_terms(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarray]:
         "torque_limit": np.clip((torque_ratio - cfg.torque_margin) / (1.0 - cfg.torque_margin), 0.0, 1.0),
         "failure": s["terminated"].astype(float),
     }
+    assert list(c)[-1] == "failure"
     err = s["error"] != 0
-    terms = {}
-    for k, v in c.items():
-        v = np.nan_to_num(np.asarray(v, dtype=float), nan=0.0, posinf=0.0, neginf=0.0)
-        if k != "failure":
-            v = np.where(err, 0.0, v)
-        terms[k] = (w[k] if k == "rop" else -w[k]) * v
-    return terms
+    # one array of all terms (NaN or inf count 0, errors 0 but for failure), then signed weights
+    v = np.stack(np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in c.values())))
+    v = np.where(np.isfinite(v), v, 0.0)
+    if err.any():
+        v[:-1] = np.where(err, 0.0, v[:-1])
+    signed = np.array([w[k] if k == "rop" else -w[k] for k in c])
+    v = signed.reshape((-1,) + (1,) * (v.ndim - 1)) * v
+    return dict(zip(c, v))
 
 
 def reward_table_markdown(weights: dict[str, float]) -> str:
