@@ -13,8 +13,9 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from drill_env.envs import observations
 from drill_env.envs.config import EnvConfig
-from drill_env.envs.core import OBSERVATION_FIELDS, action_to_setpoints, setpoints_to_action
+from drill_env.envs.core import action_to_setpoints, setpoints_to_action
 
 __all__ = ["Policy", "SetpointMap", "obs_index"]
 
@@ -59,8 +60,8 @@ class SetpointMap:
 
 
 def obs_index(observation_mode: str, name: str) -> int:
-    """Index of observation field ``name`` in the given mode (see docs/env.md)."""
-    names = [f for f, _ in OBSERVATION_FIELDS[observation_mode]]
-    if name not in names:
-        raise ValueError(f"observation field {name!r} is not in mode {observation_mode!r}; fields: {names}")
-    return names.index(name)
+    """Index of observation field ``name`` in the given mode (the one table,
+    ``drill_env.envs.observations.OBSERVATIONS``; docs/env.md). ``observations.OBS.<NAME>`` holds
+    the same indices as constants (surface and downhole entries are at the same index in every
+    mode that has them)."""
+    return observations.obs_index(observation_mode, name)

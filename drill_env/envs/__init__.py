@@ -20,6 +20,7 @@ from .config import (
 )
 from .core import OBSERVATION_FIELDS, REWARD_TERMS
 from .drill_string import DrillStringEnv
+from .observations import OBS, OBSERVATIONS, obs_index
 from .vector import DrillStringVectorEnv
 from .wrappers import RecordTrajectory
 
@@ -28,6 +29,8 @@ __all__ = [
     "DEFAULT_SCENARIO_RANGES",
     "ENV_ID",
     "MAX_EPISODE_STEPS",
+    "OBS",
+    "OBSERVATIONS",
     "OBSERVATION_FIELDS",
     "OPTION_KEYS",
     "PAPER_CASES",
@@ -38,6 +41,7 @@ __all__ = [
     "RecordTrajectory",
     "Scenario",
     "default_config",
+    "obs_index",
     "register_envs",
     "sample_scenario",
 ]

@@ -303,6 +303,10 @@ class DrillBatch:
         """Observations of scenarios ``ix`` (indices, or ``slice(None)`` for all) from interval
         statistics ``st``; sensor noise is drawn (from each scenario's generator) where ``draw``
         is set."""
+        return self._observe64(st, ix, draw).astype(np.float32)
+
+    def _observe64(self, st: np.ndarray, ix: np.ndarray | slice, draw: np.ndarray) -> np.ndarray:
+        """:meth:`_observe` before the cast to float32."""
         cfg = self.cfg
         m = st.shape[0]
         t = np.maximum(st[:, K.ST.TIME], 1e-12)
@@ -328,7 +332,7 @@ class DrillBatch:
         np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         if math.isnan(obs.sum()):
             obs[np.isnan(obs)] = 0.0
-        return obs.astype(np.float32)
+        return obs
 
     def _update_telemetry(self, st: np.ndarray) -> None:
         """Push this interval's downhole statistics into the telemetry line; deliver the values

@@ -284,8 +284,9 @@ def _fmt_scale(o: Obs) -> str:
 
 
 def observation_table_markdown(observation_mode: str) -> str:
-    """docs/env.md's observation table of a mode (the entries beyond ``"surface"`` for the
-    downhole modes): index, field, source, unit, scaling, sensor noise and meaning."""
+    """docs/env.md's observation table of a mode (for the downhole modes only the entries
+    beyond ``"surface"``), with the tuning entry: index, field, source (``kind(sources)``,
+    :data:`KINDS`), unit, scaling, sensor noise and meaning."""
     rows = ["| # | field | source | unit | scaling | sensor noise (std) | meaning |", "|---|---|---|---|---|---|---|"]
     all_rows = observation_rows(observation_mode, "tuning")
     for i, o in enumerate(all_rows):
@@ -294,7 +295,7 @@ def observation_table_markdown(observation_mode: str) -> str:
         src = ", ".join(f"`ST.{s}`" if hasattr(ST, s) and o.kind not in ("env", "action", "age") else f"`{s}`"
                         for s in o.source)
         src = f"{o.kind}({src})"
-        noise = SENSOR_NOISE[o.noise][1].split(" (")[0] if o.noise else "none"
+        noise = f"{SENSOR_NOISE[o.noise][0]:.6g} {SENSOR_NOISE[o.noise][1].split(' (')[0]}" if o.noise else "none"
         idx = f"{i}" if o.group != "tuning" else f"{i} (tuning)"
         rows.append(f"| {idx} | `{o.name}` | {src} | {o.unit or '1'} | {_fmt_scale(o)} | {noise} | {o.doc} |")
     return "\n".join(rows)

@@ -34,7 +34,7 @@ import numpy as np
 
 from .. import kernel as K
 
-__all__ = ["REWARD_SPEC", "STAT_KEYS", "interval_stats", "reward_terms", "reward_table_markdown",
+__all__ = ["REWARD_SPEC", "STAT_KEYS", "interval_stats", "reward_terms", "reward_contributions", "reward_table_markdown",
            "stick_slip_severity_index", "STICK_SLIP_CAP", "MSE_CAP", "DAMAGE_FORCE_REF_N"]
 
 STICK_SLIP_CAP = 2.0
@@ -111,10 +111,27 @@ def reward_terms(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarray]:
 
     A pure function: ``stats`` has the keys :data:`STAT_KEYS` (arrays or scalars over the batch),
     ``cfg`` is an :class:`~drill_env.envs.config.EnvConfig` (weights, references). NaN or inf
-    contributions count 0; every term but ``failure`` is 0 where ``error`` is set.
+    contributions count 0; every term but ``failure`` is 0 where ``error`` is set; each term is
+    its :func:`reward_contributions` entry times its signed weight.
     """
-    s = {k: np.asarray(stats[k], dtype=float) for k in STAT_KEYS}
+    c = reward_contributions(stats, cfg)
+    assert list(c)[-1] == "failure"
     w = cfg.reward_weights
+    err = np.asarray(stats["error"], dtype=float) != 0
+    # one array of all terms (NaN or inf count 0, errors 0 but for failure), then signed weights
+    v = np.stack(np.broadcast_arrays(*c.values()))
+    v = np.where(np.isfinite(v), v, 0.0)
+    if err.any():
+        v[:-1] = np.where(err, 0.0, v[:-1])
+    signed = np.array([w[k] if k == "rop" else -w[k] for k in c])
+    v = signed.reshape((-1,) + (1,) * (v.ndim - 1)) * v
+    return dict(zip(c, v))
+
+
+def reward_contributions(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarray]:
+    """The unweighted contribution of each term (positive; NaN or inf possible, errors not
+    masked): the formulas of :data:`REWARD_SPEC`, which :func:`reward_terms` weights."""
+    s = {k: np.asarray(stats[k], dtype=float) for k in STAT_KEYS}
     t = np.maximum(s["time_s"], 1e-12)
     area = math.pi * s["bit_radius_m"] ** 2
     drilled = s["drilled_m"]
@@ -143,16 +160,7 @@ def reward_terms(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarray]:
         "torque_limit": np.clip((torque_ratio - cfg.torque_margin) / (1.0 - cfg.torque_margin), 0.0, 1.0),
         "failure": s["terminated"].astype(float),
     }
-    assert list(c)[-1] == "failure"
-    err = s["error"] != 0
-    # one array of all terms (NaN or inf count 0, errors 0 but for failure), then signed weights
-    v = np.stack(np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in c.values())))
-    v = np.where(np.isfinite(v), v, 0.0)
-    if err.any():
-        v[:-1] = np.where(err, 0.0, v[:-1])
-    signed = np.array([w[k] if k == "rop" else -w[k] for k in c])
-    v = signed.reshape((-1,) + (1,) * (v.ndim - 1)) * v
-    return dict(zip(c, v))
+    return {k: np.asarray(v, dtype=float) for k, v in c.items()}
 
 
 def reward_table_markdown(weights: dict[str, float]) -> str:
