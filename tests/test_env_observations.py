@@ -258,3 +258,35 @@ def test_sensor_noise_levels_come_from_the_table():
     assert std[OBS.ROP] == SENSOR_NOISE["rop"][0] / cfg.rop_ref_m_h
     assert std[OBS.SURFACE_POWER] == SENSOR_NOISE["surface_power"][0] / cfg.power_ref_w
     assert np.all(std[OBS.PREV_TABLE_SPEED_ACTION:] == 0.0)
+
+
+@pytest.mark.parametrize("kw", [{}, {"top_drive_mode": "soft"}, {"top_drive_mode": "ideal"}, {"action_mode": "tuning"}])
+def test_scenario_params_and_dict_equal_the_plain_construction(kw):
+    """Scenario.params builds each parameter group once: the same as the paper's parameters
+    with the scenario's changes (ModelParams.with_); as_dict is dataclasses.asdict's content."""
+    from dataclasses import asdict
+
+    from drill_env.envs.config import sample_scenario, speed_loop_gains
+    from drill_env.params import ModelParams
+
+    cfg = EnvConfig(**kw)
+    rng = np.random.default_rng(2)
+    for _ in range(6):
+        s = sample_scenario(rng, cfg)
+        for eps, mu in ((None, None), (55e6, 0.45)):
+            base = ModelParams.paper(s.length_m, s.pipe)
+            extra = {}
+            if cfg.top_drive_mode != "ideal":
+                kp, ki = speed_loop_gains(cfg.top_drive_mode, base.derived().torsional_impedance_n_m_s_rad)
+                extra = {"kp_n_m_s": kp, "ki_n_m": ki, "max_power_w": cfg.top_drive_power_w}
+            ref = base.with_(**dict(s.model), specific_energy_pa=s.specific_energy_pa if eps is None else eps,
+                             friction_mu=s.friction_mu if mu is None else mu,
+                             mode="ideal" if cfg.top_drive_mode == "ideal" else "pi",
+                             max_acceleration_rad_s2=cfg.max_acceleration_rad_s2, wob_rate_n_s=cfg.wob_rate_n_s, **extra)
+            assert s.params(cfg, specific_energy_pa=eps, friction_mu=mu) == ref
+        d = asdict(s)
+        ref_d = {k: v for k, v in d.items() if k not in ("model", "formation")}
+        ref_d["formation_changes"] = len(s.formation)
+        ref_d = {**ref_d, **dict(s.model)}
+        got = s.as_dict()
+        assert got == ref_d and list(got) == list(ref_d)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -19,7 +19,11 @@ from ..params import (
     UNCERTAIN_PARAMETERS,
     UNCERTAIN_SPREAD,
     ModelParams,
+    MudParams,
     OperatingPoint,
+    RockBitParams,
+    StringParams,
+    TopDriveParams,
     check_range,
     uncertain_defaults,
 )
@@ -362,8 +366,8 @@ class Scenario:
     def as_dict(self) -> dict[str, Any]:
         """Plain dict (JSON-ready), the uncertain model parameters flattened in; the formation
         changes as their count (``formation_changes``; the layers are in ``formation``)."""
-        d = asdict(self)
-        out = {k: v for k, v in d.items() if k not in ("model", "formation")}
+        # the fields are numbers and strings: dataclasses.asdict's deep copy would give the same
+        out = {k: getattr(self, k) for k in _SCENARIO_SCALARS}
         out["formation_changes"] = len(self.formation)
         return {**out, **dict(self.model)}
 
@@ -371,24 +375,47 @@ class Scenario:
         """Model parameters: the paper's Table 1 with this scenario's string, pipe and rock and
         the env's top-drive settings (mode, gains, limits, rate limits; :func:`speed_loop_gains`).
         ``specific_energy_pa``, ``friction_mu``: another layer's rock (formation changes)."""
-        base = ModelParams.paper(self.length_m, self.pipe)
         extra: dict[str, Any] = {}
         if cfg.top_drive_mode != "ideal":
-            kp, ki = speed_loop_gains(cfg.top_drive_mode, base.derived().torsional_impedance_n_m_s_rad)
+            kp, ki = speed_loop_gains(cfg.top_drive_mode, _pipe_impedance(self.pipe))
             extra = {"kp_n_m_s": kp, "ki_n_m": ki, "max_power_w": cfg.top_drive_power_w}
-        return base.with_(
+        changes = {
             **dict(self.model),
-            specific_energy_pa=self.specific_energy_pa if specific_energy_pa is None else specific_energy_pa,
-            friction_mu=self.friction_mu if friction_mu is None else friction_mu,
-            mode="ideal" if cfg.top_drive_mode == "ideal" else "pi",
-            max_acceleration_rad_s2=cfg.max_acceleration_rad_s2,
-            wob_rate_n_s=cfg.wob_rate_n_s,
+            "specific_energy_pa": self.specific_energy_pa if specific_energy_pa is None else specific_energy_pa,
+            "friction_mu": self.friction_mu if friction_mu is None else friction_mu,
+            "mode": "ideal" if cfg.top_drive_mode == "ideal" else "pi",
+            "max_acceleration_rad_s2": cfg.max_acceleration_rad_s2,
+            "wob_rate_n_s": cfg.wob_rate_n_s,
             **extra,
-        )
+        }
+        # ModelParams.paper(length, pipe).with_(**changes), each group built (and validated) once
+        groups: dict[str, dict[str, Any]] = {"rock": {}, "string": {"length_m": self.length_m, "pipe": self.pipe},
+                                             "mud": {}, "top_drive": {}}
+        for k, v in changes.items():
+            if k not in _PARAM_OWNER:
+                raise ValueError(f"unknown model parameter {k!r}; valid names: {sorted(_PARAM_OWNER)}")
+            groups[_PARAM_OWNER[k]][k] = v
+        return ModelParams(rock=RockBitParams(**groups["rock"]), string=StringParams(**groups["string"]),
+                           mud=MudParams(**groups["mud"]), top_drive=TopDriveParams(**groups["top_drive"]))
 
     def op(self) -> OperatingPoint:
         """Initial setpoints."""
         return OperatingPoint(wob_n=self.wob_n, table_speed_rad_s=self.table_speed_rad_s)
+
+
+_SCENARIO_SCALARS = tuple(f.name for f in fields(Scenario) if f.name not in ("model", "formation"))
+_PARAM_OWNER = {f.name: g for g, cls in (("rock", RockBitParams), ("string", StringParams), ("mud", MudParams),
+                                         ("top_drive", TopDriveParams)) for f in fields(cls)}
+_IMPEDANCE: dict[str, float] = {}
+_UNCERTAIN_DEFAULTS = uncertain_defaults()
+
+
+def _pipe_impedance(pipe: str) -> float:
+    """Torsional impedance of a Table 8 pipe (the paper's string; independent of its length),
+    N m s/rad, computed once per pipe."""
+    if pipe not in _IMPEDANCE:
+        _IMPEDANCE[pipe] = ModelParams.paper(4000.0, pipe).derived().torsional_impedance_n_m_s_rad
+    return _IMPEDANCE[pipe]
 
 
 def speed_loop_gains(mode: str, impedance_n_m_s: float, blend: float | None = None) -> tuple[float, float]:
@@ -460,7 +487,7 @@ def sample_scenario(rng: np.random.Generator, cfg: EnvConfig, options: Mapping[s
     spread = s["model_spread"]
     u_model = rng.random(len(UNCERTAIN_PARAMETERS))
     model = {}
-    for (k, v), uk in zip(uncertain_defaults().items(), u_model):
+    for (k, v), uk in zip(_UNCERTAIN_DEFAULTS.items(), u_model):
         lo, hi = MODEL_OPTION_FACTORS
         model[k] = (check_range(f"options[{k!r}]", options[k], v * lo, v * hi) if k in options
                     else float(v * (1.0 + spread * (2.0 * uk - 1.0))))
