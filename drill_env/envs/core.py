@@ -202,6 +202,8 @@ class DrillBatch:
         self._noise_std = sensor_noise_std(cfg)
         self._noisy = np.flatnonzero(self._noise_std > 0)
         self._noisy_std = self._noise_std[self._noisy]
+        k = self._noisy
+        self._noisy_cols: Any = slice(int(k[0]), int(k[-1]) + 1) if k.size and np.all(np.diff(k) == 1) else k
         # the observation vector from the one table (observations.OBSERVATIONS): the downhole
         # block is computed per interval (and delayed as telemetry), the rest at observation time
         rows = observation_rows(mode, cfg.action_mode)
@@ -218,6 +220,7 @@ class DrillBatch:
         self._reset_derived: list[Any] = [None] * self.n
         self._all = np.arange(self.n)
         self._no_reason = np.full(self.n, "", dtype=object)
+        self._action_dims = np.full(self.n, float(self.action_dim))
 
     # ---- actions ---------------------------------------------------------------------------
     def action_to_setpoints(self, action: np.ndarray) -> np.ndarray:
@@ -318,16 +321,18 @@ class DrillBatch:
             obs[:, self._dh_cols] = self._dh_held[ix]
         self._plan.fill(obs, st, t, self.s0[ix], self.prev_action[ix], env)
         if self._noisy.size and self.rng_of is not None:
-            rows = np.flatnonzero(draw)
-            if rows.size:
-                b_of = self._all[ix]
-                z = np.empty((rows.size, self._noisy.size))
+            rows = np.flatnonzero(draw).tolist()
+            if rows:
+                # one draw per scenario from its own generator (as many values as noisy entries),
+                # added to all at once: the same values and the same use of each generator
+                b_of = self._all[ix].tolist()
+                z = np.empty((len(rows), self._noisy.size))
                 for r, j in enumerate(rows):
-                    self.rng_of(int(b_of[j])).standard_normal(out=z[r])
-                if rows.size == m:
-                    obs[:, self._noisy] += self._noisy_std * z
+                    self.rng_of(b_of[j]).standard_normal(out=z[r])
+                if len(rows) == m:
+                    obs[:, self._noisy_cols] += self._noisy_std * z
                 else:
-                    obs[rows[:, None], self._noisy] += self._noisy_std * z
+                    obs[np.array(rows)[:, None], self._noisy] += self._noisy_std * z
         # clipped, and NaN-free: a NaN survives the clip, so one sum finds it (the clipped sum is finite)
         np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         if math.isnan(obs.sum()):
@@ -414,7 +419,7 @@ class DrillBatch:
         terminated = err | twist_off
         stats = interval_stats(st, {
             "s0_m": self.s0, "bit_radius_m": self.bit_radius, "eps_pa": self.eps, "yield_n_m": self.yield_n_m,
-            "effort_sq": np.sum((a - self.prev_action) ** 2, axis=1), "action_dim": np.full(self.n, float(self.action_dim)),
+            "effort_sq": np.sum((a - self.prev_action) ** 2, axis=1), "action_dim": self._action_dims,
             "error": err.astype(float), "terminated": terminated.astype(float),
         })
         terms = reward_terms(stats, cfg)

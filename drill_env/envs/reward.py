@@ -119,7 +119,8 @@ def reward_terms(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarray]:
     w = cfg.reward_weights
     err = np.asarray(stats["error"], dtype=float) != 0
     # one array of all terms (NaN or inf count 0, errors 0 but for failure), then signed weights
-    v = np.stack(np.broadcast_arrays(*c.values()))
+    vals = list(c.values())
+    v = np.stack(vals if all(x.shape == vals[0].shape for x in vals) else np.broadcast_arrays(*vals))
     v = np.where(np.isfinite(v), v, 0.0)
     if err.any():
         v[:-1] = np.where(err, 0.0, v[:-1])
