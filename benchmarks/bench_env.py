@@ -5,6 +5,14 @@
 * one env through ``gymnasium.make`` (all default wrappers), random actions, 1 s interval;
 * the vector env (``make_vec``, vector_entry_point) with 64 scenarios, one compiled call per step.
 Targets: >= 1,000 steps/s (single) and >= 10,000 env steps/s (vector, 64) on 2 cores.
+
+Measured 2026-12-15 on the 2-core dev machine while it was shared with other jobs (load 2.7-4),
+best of 3 runs of ``--seconds 3`` interleaved with the code before the lean step (in brackets):
+single env 1,037 steps/s (780); vector env 4,544 env steps/s surface (4,231), 4,702 downhole
+(3,882). At that load the compiled kernel alone took 10-19 ms per vector step (64 x 400
+steps, 2 numba threads, workqueue layer), i.e. at most about 6,400 env steps/s; the env's
+Python work per vector step is now a few tenths of a millisecond (sensor-noise draws, one per
+sub-env generator, are the largest part).
 """
 
 from __future__ import annotations
