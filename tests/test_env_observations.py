@@ -290,3 +290,25 @@ def test_scenario_params_and_dict_equal_the_plain_construction(kw):
         ref_d = {**ref_d, **dict(s.model)}
         got = s.as_dict()
         assert got == ref_d and list(got) == list(ref_d)
+
+
+def test_one_row_adds_an_observation(monkeypatch):
+    """Adding an entry is one row of the table: space, vector and names follow."""
+    from drill_env.envs import observations as O
+
+    row = O.Obs("liftoff_fraction", "surface", "mean", ("LIFTOFF_TIME",), "", 1.0, "[0, 1]",
+                "fraction of the interval without bit-rock contact")
+    k = max(i for i, o in enumerate(O.OBSERVATIONS) if o.group == "surface") + 1
+    monkeypatch.setattr(O, "OBSERVATIONS", O.OBSERVATIONS[:k] + (row,) + O.OBSERVATIONS[k:])
+    venv = gym.make_vec("DrillString-v0", num_envs=3, vectorization_mode="vector_entry_point",
+                        observation_mode="downhole_ideal", sensor_noise=False)
+    assert venv.single_observation_space.shape == (27,)
+    venv.reset(seed=0)
+    obs, *_ = venv.step(np.zeros((3, 2), np.float32))
+    st = venv.unwrapped._batch.sim.stats
+    t = np.maximum(st[:, K.ST.TIME], 1e-12)
+    j = obs_index("downhole_ideal", "liftoff_fraction")
+    assert j == k
+    assert obs[:, j].tobytes() == (st[:, K.ST.LIFTOFF_TIME] / t).astype(np.float32).tobytes()
+    assert "liftoff_fraction" in observation_table_markdown("surface")
+    venv.close()

@@ -279,10 +279,6 @@ class ObservationPlan:
                 out[:, j] = env[o.source[0]] / scale
 
 
-def _fmt_scale(o: Obs) -> str:
-    return o.scale_doc
-
-
 def observation_table_markdown(observation_mode: str) -> str:
     """docs/env.md's observation table of a mode (for the downhole modes only the entries
     beyond ``"surface"``), with the tuning entry: index, field, source (``kind(sources)``,
@@ -297,5 +293,5 @@ def observation_table_markdown(observation_mode: str) -> str:
         src = f"{o.kind}({src})"
         noise = f"{SENSOR_NOISE[o.noise][0]:.6g} {SENSOR_NOISE[o.noise][1].split(' (')[0]}" if o.noise else "none"
         idx = f"{i}" if o.group != "tuning" else f"{i} (tuning)"
-        rows.append(f"| {idx} | `{o.name}` | {src} | {o.unit or '1'} | {_fmt_scale(o)} | {noise} | {o.doc} |")
+        rows.append(f"| {idx} | `{o.name}` | {src} | {o.unit or '1'} | {o.scale_doc} | {noise} | {o.doc} |")
     return "\n".join(rows)
