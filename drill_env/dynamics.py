@@ -180,7 +180,9 @@ def _c_self_excited(run: Callable[..., Any]) -> bool:
 
 
 def _c_smooth_fast(run: Callable[..., Any]) -> bool:
-    st = run([(6000.0, 70e3, 70 * RPM)], "steady")
+    # 40 kN (the paper's nominal WOB), not 70 kN: at 70 kN the torsional root is weakly unstable
+    # at every speed (Sec. 10.1) and 1000 s runs stick there even at 70 rpm
+    st = run([(6000.0, 40e3, 70 * RPM)], "steady")
     return bool(_fractions(st)[0][0] == 0.0)
 
 
@@ -198,14 +200,14 @@ def _c_worse_with_wob(run: Callable[..., Any]) -> bool:
 
 CONCLUSIONS: dict[str, Callable[[Callable[..., Any]], bool]] = {
     "self-excited stick-slip (6000 m, 70 kN, 20 rpm, kicked steady start)": _c_self_excited,
-    "smooth at 70 rpm (6000 m, 70 kN, kicked steady start)": _c_smooth_fast,
+    "smooth at 70 rpm (6000 m, 40 kN, kicked steady start)": _c_smooth_fast,
     "bounce at 10 rpm, none at 70 rpm (3000 m, 10 kN)": _c_bounce_slow,
     "stick-slip worsens with WOB (4000 m, 30 rpm, 40 -> 70 kN)": _c_worse_with_wob,
 }
 """Qualitative conclusions of the model, each a test of a run function (see :func:`sensitivity`)."""
 
 
-def sensitivity(duration_s: float = 200.0, factors: tuple[float, ...] = (1 - UNCERTAIN_SPREAD, 1 + UNCERTAIN_SPREAD),
+def sensitivity(duration_s: float = MAP_DURATION_S, factors: tuple[float, ...] = (1 - UNCERTAIN_SPREAD, 1 + UNCERTAIN_SPREAD),
                 parameters: Sequence[str] = SENSITIVITY_PARAMETERS) -> dict[str, Any]:
     """Which conclusions (:data:`CONCLUSIONS`) hold at the defaults and with each parameter
     scaled by each factor. Returns ``{"factors", "conclusions", "baseline": [bool],

@@ -169,7 +169,7 @@ def _linear_lines(m: dict[str, Any], lin: dict[str, Any]) -> list[str]:
               "with WOB; the torsional branch (the string's mode, near its natural frequency) is damped at low WOB "
               "(the mud's c_tor wins) and weakly unstable at high WOB to 150 rpm and beyond (growth about "
               "0.005-0.07 1/s, rising with WOB, falling with length). The simulated map agrees where it shows "
-              "stick-slip up to the top speed at high WOB (the torsional root). It differs in two ways. At low WOB "
+              "stick-slip up to the top speed at high WOB (the torsional root). It differs in three ways. At low WOB "
               "its critical speed can lie below the linear axial boundary: there the axial chatter saturates without "
               "sticking the bit (the map counts stuck time, not axial motion). Where the torsional root is unstable "
               "but the map is smooth, the torsional oscillation saturates below the stick amplitude or has not grown "
