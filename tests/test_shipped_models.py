@@ -12,16 +12,25 @@ from agents import evaluation as ev  # noqa: E402
 from agents.sb3 import SB3Policy  # noqa: E402
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-SHIPPED = {"ppo/DrillString-v0_1": 276.08, "ppo/DrillString-v0_2": 250.04, "sac/DrillString-v0_1": 112.25}
+SHIPPED = {
+    "ppo/DrillString-v0_1": 245.04, "ppo/DrillString-v0_2": 287.90, "ppo/DrillString-v0_3": 280.27,
+    "ppo/DrillString-v0_4": 256.77, "ppo/DrillString-v0_5": 263.25,
+    "ppo/DrillString-v0_6": 261.39, "ppo/DrillString-v0_7": 228.48, "ppo/DrillString-v0_8": 278.40,
+    "ppo/DrillString-v0_9": 263.49, "ppo/DrillString-v0_10": 270.39,
+    "sac/DrillString-v0_1": 183.39, "sac/DrillString-v0_2": 190.74, "sac/DrillString-v0_3": 201.88,
+    "sac/DrillString-v0_4": 238.40, "sac/DrillString-v0_5": 225.58,
+}
 """Shipped run folder -> its return on the named case table2_4000m (fixed rock, no formation
-changes, seed 0), measured when it was shipped: PPO with surface observations (_1) and with
-mud-pulse downhole observations (_2), 30k steps, training seed 0; SAC with surface
-observations, 20k steps, seed 0."""
+changes, seed 0), measured when it was shipped (``bash scripts/train_shipped.sh``): PPO with
+surface observations (_1.._5: training seeds 0-4) and with mud-pulse downhole observations
+(_6.._10: seeds 0-4), 30k steps; SAC with surface observations, 20k steps (_1.._5: seeds 0-4)."""
+DOWNHOLE = {f"ppo/DrillString-v0_{k}" for k in range(6, 11)}
 
 
 @pytest.mark.parametrize("run,expected", sorted(SHIPPED.items()))
 def test_shipped_model_loads_and_scores_on_a_fixed_case(run, expected):
     pol = SB3Policy.load(MODELS / run)
+    assert pol.env_kwargs.get("observation_mode", "surface") == ("downhole" if run in DOWNHOLE else "surface")
     res = ev.evaluate_policy(ev.PolicySpec(pol, pol.env_kwargs), {}, seed=0, n_random=0,
                              named={"table2_4000m": ev.NAMED_CASES["table2_4000m"]})
     assert res[0].metrics["return"] == pytest.approx(expected, rel=0.05)
@@ -41,6 +50,6 @@ def test_a_tampered_model_is_refused(tmp_path):
 def test_the_policy_report_compares_the_shipped_models_by_default():
     from agents.reports import build_parser, shipped_models
 
-    assert [Path(m).relative_to(MODELS).as_posix() for m in shipped_models()] == sorted(SHIPPED)
+    assert sorted(Path(m).relative_to(MODELS).as_posix() for m in shipped_models()) == sorted(SHIPPED)
     args = build_parser().parse_args(["policies"])
     assert args.model == [] and not args.no_shipped

@@ -2,7 +2,7 @@
 - - - algo
     - ppo
   - - conf_file
-    - /work/main/hyperparams/ppo.yml
+    - /work/wt-train/hyperparams/ppo.yml
   - - device
     - auto
   - - env
@@ -20,7 +20,7 @@
   - - hyperparams
     - null
   - - log_folder
-    - logs
+    - /work/wt-train/logs_shipped/surface
   - - log_interval
     - -1
   - - max_total_trials
@@ -76,7 +76,7 @@
   - - vec_env
     - dummy
   - - verbose
-    - 0
+    - 1
   - - wandb_entity
     - null
   - - wandb_group

@@ -2,13 +2,13 @@
 - - - algo
     - ppo
   - - conf_file
-    - /work/main/hyperparams/ppo.yml
+    - /work/wt-train/hyperparams/ppo.yml
   - - device
     - auto
   - - env
     - DrillString-v0
   - - env_kwargs
-    - observation_mode: downhole
+    - null
   - - eval_env_kwargs
     - null
   - - eval_episodes
@@ -20,7 +20,7 @@
   - - hyperparams
     - null
   - - log_folder
-    - logs_dh
+    - /work/wt-train/logs_shipped/surface
   - - log_interval
     - -1
   - - max_total_trials
@@ -56,7 +56,7 @@
   - - save_replay_buffer
     - false
   - - seed
-    - 0
+    - 1
   - - storage
     - null
   - - study_name
@@ -76,7 +76,7 @@
   - - vec_env
     - dummy
   - - verbose
-    - 0
+    - 1
   - - wandb_entity
     - null
   - - wandb_group

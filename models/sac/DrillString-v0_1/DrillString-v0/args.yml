@@ -2,7 +2,7 @@
 - - - algo
     - sac
   - - conf_file
-    - /work/main/hyperparams/sac.yml
+    - /work/wt-train/hyperparams/sac.yml
   - - device
     - auto
   - - env
@@ -20,7 +20,7 @@
   - - hyperparams
     - null
   - - log_folder
-    - logs_sac
+    - /work/wt-train/logs_shipped/surface
   - - log_interval
     - -1
   - - max_total_trials
@@ -76,7 +76,7 @@
   - - vec_env
     - dummy
   - - verbose
-    - 0
+    - 1
   - - wandb_entity
     - null
   - - wandb_group
