@@ -22,15 +22,8 @@
   (:data:`OOD_LENGTH_M`, beyond the training range 1000-7000 m) and harder rock
   (:data:`OOD_SPECIFIC_ENERGY_PA`, beyond 40-90 MPa), as seeded reset options.
 
-Measured before the soft-torque rule and the widened grids (``python evaluate.py policies --model models/ppo/DrillString-v0_1 --episodes 16``,
-16 test scenarios from TEST_SEED, IQM return [95 % stratified bootstrap]): ppo 196.4
-[122.0, 252.6]; strongest rule soft_speed_max = soft_speed_tuned 146.7 [-100.0, 254.0] (ppo
-minus it 6.2 [-37.6, 148.8]); startup_rule_tuned -52.5 [-140.8, -6.6] (untuned -133.7);
-stick_slip_mitigation_tuned -167.1 [-253.2, -66.9] (untuned -240.1); best_constant_oracle
-(stiff top drive) -17.3 [-49.1, 36.1]; best_constant_oracle_soft 173.5 [85.8, 258.4]. Out of
-distribution (8 scenarios each): 8000-9000 m, ppo 5.7 [-304.0, 241.9] is beaten by
-soft_speed_max 94.3 [-150.5, 412.4] (paired -172.8 [-294.4, -24.6]); 100-150 MPa rock, ppo 50.2
-[-0.4, 109.6] against soft_speed_max -20.8 [-65.3, 42.8] (paired 54.5 [-5.3, 139.9]).
+Measured results: ``reports/policies/report.md`` (``python evaluate.py policies``) and the README's
+policy table (one copy; not repeated here).
 """
 
 from __future__ import annotations
