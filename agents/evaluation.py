@@ -270,12 +270,21 @@ def subset_interval_section(results: Sequence[EpisodeResult], specs: Sequence[Po
         lines += [f"### {title} (`{prefix}*`, {n} scenarios)", "", _verdict_sentence(ci), "",
                   "| policy | IQM return [95 % CI] | paired difference to the strongest rule | mean ROP (m/h) | mean stuck fraction |",
                   "|---|---|---|---|---|"]
+        members: dict[str, set[str]] = {}
+        for sp in specs:
+            if sp.group:
+                members.setdefault(sp.group, set()).add(sp.name)
         for k, v in ci["iqm"].items():
             d = ci["paired_vs_strongest"].get(k)
             mark = " (strongest rule)" if k == ci["strongest_rule"] else ""
-            row = summ.get(k, {})
-            rop = row.get("rop_m_h", {}).get("mean")
-            stuck = row.get("stuck_fraction", {}).get("mean")
+            if k in members:  # a pooled agent: the mean over its runs' episodes on this set
+                eps = [r.metrics for r in results if r.policy in members[k] and r.scenario.startswith(prefix)]
+                rop = float(np.mean([m["rop_m_h"] for m in eps])) if eps else None
+                stuck = float(np.mean([m["stuck_fraction"] for m in eps])) if eps else None
+            else:
+                row = summ.get(k, {})
+                rop = row.get("rop_m_h", {}).get("mean")
+                stuck = row.get("stuck_fraction", {}).get("mean")
             lines.append(f"| {k}{mark} | {v.text()} | {d.text() if d else ''} | "
                          f"{'n/a' if rop is None else f'{rop:.3g}'} | {'n/a' if stuck is None else f'{stuck:.3g}'} |")
         lines.append("")

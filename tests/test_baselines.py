@@ -192,3 +192,17 @@ def test_policy_report_has_the_oracle_the_tuned_controllers_and_the_ood_section(
         assert data["ood"]["sets"][prefix]["figure"] == fig
         assert f"]({fig})" in text and (tmp_path / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert text.index("pareto_ood_long.png") > text.index("## Out-of-distribution scenarios")
+
+
+def test_subset_tables_give_a_pooled_agent_the_mean_rop_and_stuck_of_its_runs():
+    def res(policy, vals, rop, stuck):
+        m = {k: 0.0 for k, _, _ in ev.METRICS}
+        return [ev.EpisodeResult(policy, f"ood_long_{i}", {**m, "return": v, "rop_m_h": rop, "stuck_fraction": stuck}, "time_limit")
+                for i, v in enumerate(vals)]
+
+    a, b, rule = ConstantSetpoints(1.0, 20e3, "a"), ConstantSetpoints(2.0, 20e3, "b"), ConstantSetpoints(3.0, 20e3, "rule")
+    specs = [ev.PolicySpec(rule), ev.PolicySpec(a, group="agent (2 runs)"), ev.PolicySpec(b, group="agent (2 runs)")]
+    rs = res("rule", [1.0, 2.0, 3.0, 4.0], 5.0, 0.5) + res("a", [2.0] * 4, 10.0, 0.1) + res("b", [3.0] * 4, 20.0, 0.3)
+    lines, _ = ev.subset_interval_section(rs, specs, {"long": "ood_long_"})
+    row = next(line for line in lines if line.startswith("| agent (2 runs) |"))
+    assert row.endswith("| 15 | 0.2 |")
