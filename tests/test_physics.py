@@ -186,14 +186,19 @@ def _energy_terms(tr_params, op, duration_s, start="rest", perturb=None):
     return ax1 - ax0, tor1 - tor0, st, ST
 
 
-def test_axial_energy_balance_closes():
+@pytest.mark.parametrize("length_m,wob_n,speed_rad_s,liftoff_s", [
+    pytest.param(1000.0, 10e3, 4 * math.pi / 3, 0.1, id="1000m-lobed-bottom"),
+    pytest.param(4000.0, 10e3, 1.5 * math.pi, 0.5, id="table3-bounce-impacts"),
+])
+def test_axial_energy_balance_closes(length_m, wob_n, speed_rad_s, liftoff_s):
     """Hook work = change of (kinetic + string + contact) energy + damping + work on the rock,
-    on the lobed bottom (the profile drives the axial motion), without stick-slip. The
-    statistics integrate end-of-step values, so across contact impacts they close only to a
-    few per cent (docs/model.md Sec. 10)."""
-    p = ModelParams.paper(1000)
-    d_ax, _, st, ST = _energy_terms(p, OperatingPoint(10e3, 4 * math.pi / 3), 60.0)
-    assert st[ST.AX_DAMP] > 0.0 and st[ST.STUCK_TIME] < 0.5  # a start-up stick of 0.1 s only
+    on the lobed bottom (the profile drives the axial motion), without stick-slip; in the
+    Table 3 case through repeated lift-offs and impacts (measured 2e-4 and 1e-4). In low-speed
+    chatter it closes only to a few per cent (docs/model.md Sec. 10)."""
+    p = ModelParams.paper(length_m)
+    d_ax, _, st, ST = _energy_terms(p, OperatingPoint(wob_n, speed_rad_s), 60.0)
+    assert st[ST.AX_DAMP] > 0.0 and st[ST.STUCK_TIME] < 0.5  # a start-up stick only
+    assert st[ST.LIFTOFF_TIME] > liftoff_s
     lhs = st[ST.HOOK_WORK]
     rhs = d_ax + st[ST.AX_DAMP] + st[ST.CONTACT_DAMP] + st[ST.ROCK_AX]
     assert abs(lhs - rhs) < 1e-3 * (abs(st[ST.HOOK_WORK]) + st[ST.AX_DAMP] + st[ST.CONTACT_DAMP] + abs(st[ST.ROCK_AX]))
