@@ -259,6 +259,10 @@ def subset_interval_section(results: Sequence[EpisodeResult], specs: Sequence[Po
     stick-slip and bounce, ``pareto_<prefix without its trailing _>.png``), embedded after its table."""
     lines: list[str] = []
     data: dict[str, Any] = {}
+    members: dict[str, set[str]] = {}  # pooled agent -> its runs
+    for sp in specs:
+        if sp.group:
+            members.setdefault(sp.group, set()).add(sp.name)
     for title, prefix in sets.items():
         ci = return_intervals(results, specs, prefix)
         if not ci:
@@ -270,10 +274,6 @@ def subset_interval_section(results: Sequence[EpisodeResult], specs: Sequence[Po
         lines += [f"### {title} (`{prefix}*`, {n} scenarios)", "", _verdict_sentence(ci), "",
                   "| policy | IQM return [95 % CI] | paired difference to the strongest rule | mean ROP (m/h) | mean stuck fraction |",
                   "|---|---|---|---|---|"]
-        members: dict[str, set[str]] = {}
-        for sp in specs:
-            if sp.group:
-                members.setdefault(sp.group, set()).add(sp.name)
         for k, v in ci["iqm"].items():
             d = ci["paired_vs_strongest"].get(k)
             mark = " (strongest rule)" if k == ci["strongest_rule"] else ""

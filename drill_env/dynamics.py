@@ -22,22 +22,21 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import summarize
-from .params import UNCERTAIN_PARAMETERS, UNCERTAIN_SPREAD, ModelParams, OperatingPoint, uncertain_defaults
+from .metrics import interval_mse, summarize
+from .params import RPM, UNCERTAIN_PARAMETERS, UNCERTAIN_SPREAD, ModelParams, OperatingPoint, uncertain_defaults
 from .schema import ST
 from .simulator import BatchSimulator, Trajectory, steady_state
 
 __all__ = ["MapConfig", "map_config", "MAP_DURATION_S", "stability_map", "vibration_cost", "sensitivity", "SENSITIVITY_PARAMETERS",
            "CONCLUSIONS", "KICK_RAD"]
 
-RPM = 2.0 * math.pi / 60.0
 KICK_RAD = 1e-3
 """Twist perturbation of the perturbed steady starts, rad."""
 MAP_DURATION_S = 1000.0
-"""Length of each stability-map run, s (statistics over the second half). Long enough for the
-slowest unstable root (the torsional branch at high WOB grows at 0.005-0.07 1/s, docs/model.md
-Sec. 10.1) to reach stick-slip from the 1e-3 rad kick: with 200 s runs the two starts agreed at
-82 % of the grid points, with 600 s at 98 %, with 1000 s at 100 % (measured Dec 2026)."""
+"""Length of each stability-map (and sensitivity) run, s; statistics over the second half. Long
+enough for the slowest unstable root (the torsional branch at high WOB, docs/model.md Sec. 10.1)
+to reach stick-slip from the :data:`KICK_RAD` kick (the agreement measured against the run
+length: docs/model.md Sec. 8)."""
 
 
 @dataclass(frozen=True)
@@ -87,9 +86,7 @@ def _rop_mse(st: np.ndarray, params: Sequence[ModelParams]) -> tuple[np.ndarray,
     area = np.array([math.pi * p.rock.bit_radius_m**2 for p in params])
     depth = st[:, ST.SURF_END] - st[:, ST.SURF_START]
     rop = depth / st[:, ST.TIME] * 3600.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        mse = st[:, ST.F_INT] / st[:, ST.TIME] / area + np.where(depth > 0, st[:, ST.BIT_ENERGY] / (area * depth), np.inf)
-    return rop, mse
+    return rop, interval_mse(st[:, ST.F_INT], st[:, ST.BIT_ENERGY], depth, st[:, ST.TIME], area)
 
 
 def stability_map(cfg: MapConfig) -> dict[str, Any]:

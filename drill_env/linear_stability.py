@@ -37,14 +37,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .params import ModelParams, OperatingPoint
+from .params import RPM, ModelParams, OperatingPoint
 from .schema import P
 from .simulator import SteadyState, pack_params, steady_state
 
 __all__ = ["LinearModel", "Stability", "linearise", "characteristic_roots", "stability", "critical_speed",
            "critical_speeds", "linear_map", "IDEAL_STATES", "PI_STATES", "RPM"]
 
-RPM = 2.0 * math.pi / 60.0
 
 IDEAL_STATES: tuple[str, ...] = ("X", "V", "e", "phi", "om", "XH", "q")
 """States of the linear model with the ideal rotary table (phi_rt = Omega t exactly)."""

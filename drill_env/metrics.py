@@ -29,6 +29,7 @@ __all__ = [
     "max_negative_displacement",
     "rate_of_penetration",
     "mechanical_specific_energy",
+    "interval_mse",
     "Summary",
     "summarize",
 ]
@@ -159,6 +160,17 @@ def mechanical_specific_energy(traj: Trajectory, transient_s: float | None = Non
     if rop <= 0:
         return math.inf
     return float(np.mean(traj.bit_force_n[m]) / area + power / (area * rop))
+
+
+def interval_mse(f_int_n_s, bit_work_j, drilled_m, time_s, area_m2) -> np.ndarray:
+    """Teale's MSE (Pa) of interval sums, elementwise: mean bit force / A + bit work / (A drilled),
+    with ``f_int_n_s`` the time integral of the bit force and ``drilled_m`` the hole deepening over
+    ``time_s``; inf where nothing was drilled. The one formula behind the studies' tables
+    (:mod:`drill_env.dynamics`), the env's episode metric ``mse_pa`` and its MSE reward term."""
+    drilled = np.asarray(drilled_m, dtype=float)
+    cut = drilled > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(cut, f_int_n_s / time_s / area_m2 + bit_work_j / (area_m2 * np.where(cut, drilled, 1.0)), np.inf)
 
 
 @dataclass(frozen=True)

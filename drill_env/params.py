@@ -18,6 +18,7 @@ from typing import Any
 from .pipes import DEFAULT_PIPE, INCH_M, pipe_spec
 
 __all__ = [
+    "RPM",
     "RockBitParams",
     "StringParams",
     "MudParams",
@@ -69,6 +70,9 @@ def check_int(name: str, value: Any, lo: int, hi: int) -> int:
         raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
     return int(value)
 
+
+RPM = 2.0 * math.pi / 60.0
+"""One revolution per minute, rad/s."""
 
 ROCK_SHEAR_MODULUS_PA = 10e9
 """Shear modulus of the rock for the contact damping estimate (a medium-strength sandstone), Pa."""

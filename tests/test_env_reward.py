@@ -103,3 +103,10 @@ def test_trajectory_ssi_and_episode_ssi_are_one_function():
     w = tr.bit_speed_rad_s[tr.t_s > de.metrics.default_transient_s(tr)]
     assert de.stick_slip_severity(tr) == (w.max() - w.min()) / (2 * w.mean())
     assert de.stick_slip_severity(tr) == float(severity_index(w.max(), w.min(), w.mean()))
+
+
+def test_interval_mse_is_teale_on_interval_sums():
+    from drill_env.metrics import interval_mse
+
+    np.testing.assert_array_equal(interval_mse(np.array([2.0, 2.0]), np.array([6.0, 6.0]), np.array([0.5, 0.0]), 1.0, 2.0),
+                                  [2.0 / 1.0 / 2.0 + 6.0 / (2.0 * 0.5), np.inf])

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import kernel as K
-from ..metrics import severity_index
+from ..metrics import interval_mse, severity_index
 from ..schema import P, S
 from ..simulator import BatchSimulator
 from .config import EnvConfig, Scenario, speed_loop_gains
@@ -505,11 +505,7 @@ class DrillBatch:
             if not np.isfinite(drilled).all():
                 drilled = np.nan_to_num(drilled)
             rop_m_s = drilled / t
-            mse = np.where(
-                drilled > 0,
-                e["f_int"] / t / self.bit_area + e["bit_energy"] / (self.bit_area * np.where(drilled > 0, drilled, 1.0)),
-                math.inf,
-            )
+            mse = interval_mse(e["f_int"], e["bit_energy"], drilled, t, self.bit_area)
         has = e["time"] > 0
         return {
             "stick_slip_frequency_hz": np.where(has, freq, 0.0),

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from .. import kernel as K
+from ..metrics import interval_mse
 
 __all__ = ["REWARD_SPEC", "STAT_KEYS", "interval_stats", "reward_terms", "reward_contributions", "reward_table_markdown",
            "STICK_SLIP_CAP", "MSE_CAP", "DAMAGE_FORCE_REF_N"]
@@ -132,7 +133,7 @@ def reward_contributions(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarra
         stick = (s["stuck_time_s"] / t + 0.5 * np.minimum(s["onsets"], STICK_SLIP_CAP)
                  + 0.5 * np.minimum(severity, STICK_SLIP_CAP))
         cut = drilled > 0
-        mse = s["f_int"] / t / area + s["bit_energy_j"] / (area * np.where(cut, drilled, 1.0))
+        mse = interval_mse(s["f_int"], s["bit_energy_j"], drilled, t, area)
         mse_excess = np.where(cut, np.clip(mse / s["eps_pa"] - 1.0, 0.0, MSE_CAP), MSE_CAP)
         rub = np.maximum(0.0, s["bit_energy_j"] - s["cam_energy_j"] - s["eps_pa"] * area * np.maximum(drilled, 0.0))
         v_rms = s["bit_radius_m"] * np.sqrt(np.maximum(0.0, s["om_sq_int"] / t))

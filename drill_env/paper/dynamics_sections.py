@@ -104,9 +104,9 @@ def stability_section(results: dict[str, Any]) -> ReportSection | None:
         "",
         f"- The two starts agree within 0.1 at {100 * m['agreement']:.0f} % of the grid points "
         f"(the acceptance asks for 90 %){_disagreements(m)} The runs are long because the slowest unstable root "
-        "(the torsional branch at high WOB, below) needs hundreds of seconds to grow from the kick to stick-slip: "
-        "with 200 s runs the starts agreed at only 82 % of the points, the kicked steady starts not yet stuck "
-        "(drill_env/dynamics.py `MAP_DURATION_S`). Smooth drilling is not an absorbing state.",
+        "(the torsional branch at high WOB, below) needs hundreds of seconds to grow from the kick to stick-slip; "
+        "shorter runs leave kicked steady starts not yet stuck (agreement against run length: docs/model.md "
+        "Sec. 8; drill_env/dynamics.py `MAP_DURATION_S`). Smooth drilling is not an absorbing state.",
         "",
         "| length | critical table speed (rpm) per WOB " + " ".join(f"{w / 1e3:.0f} kN" for w in m["wobs_n"]) + " |",
         "|---|---|",
