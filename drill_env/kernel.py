@@ -392,6 +392,10 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
     if stats[ST.TIME] == 0.0:
         stats[ST.DEPTH_START] = st[S.X]
         stats[ST.SURF_START] = st[S.YSUM] / m_blade
+    # sin, cos of n_bit phi at the start of a step: here for the first, then those computed at
+    # the end of the previous step (phi does not change between steps)
+    sa = math.sin(nbit * st[S.PHI])
+    ca = math.cos(nbit * st[S.PHI])
     for i in range(n_steps):
         if st[S.ERR] != 0.0:
             break
@@ -402,8 +406,6 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
         wob = st[S.WOBSET]
         om_set = st[S.OMSET]
         y = (st[S.X], st[S.V], st[S.E], st[S.PHI], st[S.OM], st[S.PHIRT], st[S.OMRT], st[S.INT], st[S.XH], st[S.Q])
-        sa = math.sin(nbit * y[3])
-        ca = math.cos(nbit * y[3])
         stuck = st[S.STUCK] != 0.0
         dirn = st[S.DIR]
         if stuck:
