@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 
 from numba import njit, prange
+from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from .schema import N_PARAMS, N_REC, N_STATE, N_STATS, ST, P, R, S
 
@@ -226,24 +227,25 @@ def _rotate(sin_a, cos_a, delta, angle):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _stage(p, inv, h, st, y, y0, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob):
-    """Derivatives at stage state ``y`` of a step that started at ``y0`` with phase sin/cos ``sa``, ``ca``."""
+def _stage(p, inv, h, edge, y, y0, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob):
+    """Derivatives at stage state ``y`` of a step that started at ``y0`` with phase sin/cos ``sa``, ``ca``.
+    ``edge``: (phi_max, S at phi_max, last grid index) of the history."""
     nbit = p[P.NBIT]
     s_k, c_k = _rotate(sa, ca, nbit * (y[3] - y0[3]), nbit * y[3])
-    r, w = _surface(p, h, st[S.PHIMAX], st[S.SB], st[S.KLAST], y[3], s_k, c_k, cs, ss)
+    r, w = _surface(p, h, edge[0], edge[1], edge[2], y[3], s_k, c_k, cs, ss)
     return _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, s_k, c_k, r, w)[0]
 
 
-@njit(cache=True, error_model="numpy")
-def _rk4(p, inv, h, st, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss):
+@njit(cache=True, inline="always", error_model="numpy")
+def _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss):
     """One classical RK4 step of length ``dt`` (s) from the state tuple ``y``, the step's mode
-    (stuck / cutting) held. ``sa``, ``ca``: sin, cos of n_bit phi at the start. Returns the new
-    state tuple and the contact force at the start of the step (N)."""
-    r, w = _surface(p, h, st[S.PHIMAX], st[S.SB], st[S.KLAST], y[3], sa, ca, cs, ss)
+    (stuck / cutting) held. ``sa``, ``ca``: sin, cos of n_bit phi at the start; ``edge``: see
+    :func:`_stage`. Returns the new state tuple and the contact force at the start of the step (N)."""
+    r, w = _surface(p, h, edge[0], edge[1], edge[2], y[3], sa, ca, cs, ss)
     k1, f_start, _, _, _ = _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, sa, ca, r, w)
-    k2 = _stage(p, inv, h, st, _axpy(y, 0.5 * dt, k1), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
-    k3 = _stage(p, inv, h, st, _axpy(y, 0.5 * dt, k2), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
-    k4 = _stage(p, inv, h, st, _axpy(y, dt, k3), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
+    k2 = _stage(p, inv, h, edge, _axpy(y, 0.5 * dt, k1), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
+    k3 = _stage(p, inv, h, edge, _axpy(y, 0.5 * dt, k2), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
+    k4 = _stage(p, inv, h, edge, _axpy(y, dt, k3), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
     h6 = dt / 6.0
     y_new = (
         y[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -310,7 +312,7 @@ def _breakaway(p, t_str, t_cut, t_fr_static, t_cam):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _accumulate(p, stats, dt, st, y, f, g, tb, ts, wob, x_rel, onset, stuck, dz, de, t_cam):
+def _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, dz, de, t_cam):
     """Add one step to the interval statistics (schema ``STATS``)."""
     om = y[4]
     v = y[1]
@@ -356,9 +358,9 @@ def _accumulate(p, stats, dt, st, y, f, g, tb, ts, wob, x_rel, onset, stuck, dz,
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _record(rec, r, st, y, x_rel, hole, wob, f, tb, d, ts, stuck, g, fs):
-    """Write one record row (schema ``RECORD``)."""
-    rec[r, R.T] = st[S.T]
+def _record(rec, r, t, tn, y, x_rel, hole, wob, f, tb, d, ts, stuck, g, fs):
+    """Write one record row (schema ``RECORD``) at time ``t`` (s) with delay ``tn`` (s)."""
+    rec[r, R.T] = t
     rec[r, R.DEPTH] = y[0]
     rec[r, R.V] = y[1]
     rec[r, R.X] = x_rel
@@ -370,7 +372,7 @@ def _record(rec, r, st, y, x_rel, hole, wob, f, tb, d, ts, stuck, g, fs):
     rec[r, R.F] = f
     rec[r, R.TB] = tb
     rec[r, R.D] = d
-    rec[r, R.TN] = st[S.TN]
+    rec[r, R.TN] = tn
     rec[r, R.TS] = ts
     rec[r, R.STUCK] = 1.0 if stuck else 0.0
     rec[r, R.SURF] = hole
@@ -379,8 +381,15 @@ def _record(rec, r, st, y, x_rel, hole, wob, f, tb, d, ts, stuck, g, fs):
 
 
 @njit(cache=True, error_model="numpy")
-def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_every):
-    """Advance one scenario by ``n_steps`` fixed RK4 steps with stick/slip switching."""
+def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_every):
+    """Advance one scenario by ``n_steps`` fixed RK4 steps with stick/slip switching.
+
+    The parameters are read once into a tuple and the state is carried in local variables
+    across the steps (written back to ``st`` at the end): the compiler then keeps them in
+    registers instead of reloading them after every store to an array that might alias them
+    (about twice as fast; the arithmetic, and so every result, is the same).
+    """
+    p = to_fixed_tuple(p_arr, N_PARAMS)
     pitch = 2.0 * math.pi / p[P.NBL]
     dphi_grid = p[P.DPHI]
     n_rec = rec.shape[0]
@@ -392,24 +401,34 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
     if stats[ST.TIME] == 0.0:
         stats[ST.DEPTH_START] = st[S.X]
         stats[ST.SURF_START] = st[S.YSUM] / m_blade
+    y = (st[S.X], st[S.V], st[S.E], st[S.PHI], st[S.OM], st[S.PHIRT], st[S.OMRT], st[S.INT], st[S.XH], st[S.Q])
+    t = st[S.T]
+    wob = st[S.WOBSET]
+    om_set = st[S.OMSET]
+    stuck = st[S.STUCK] != 0.0
+    dirn = st[S.DIR]
+    armed = st[S.ARMED] != 0.0
+    phimax = st[S.PHIMAX]
+    sb = st[S.SB]
+    err = st[S.ERR]
+    f, tb, d, g, tn = st[S.F], st[S.TB], st[S.D], st[S.G], st[S.TN]
+    hole = st[S.YSUM] / m_blade
+    n_done = 0
     # sin, cos of n_bit phi at the start of a step: here for the first, then those computed at
     # the end of the previous step (phi does not change between steps)
-    sa = math.sin(nbit * st[S.PHI])
-    ca = math.cos(nbit * st[S.PHI])
+    sa = math.sin(nbit * y[3])
+    ca = math.cos(nbit * y[3])
     for i in range(n_steps):
-        if st[S.ERR] != 0.0:
+        if err != 0.0:
             break
-        st[S.WOBSET] = _rate_limit(st[S.WOBSET], wob_target, p[P.WOBRATE] * dt)
-        st[S.OMSET] = _rate_limit(st[S.OMSET], om_target, p[P.TDACC] * dt)
+        n_done += 1
+        wob = _rate_limit(wob, wob_target, p[P.WOBRATE] * dt)
+        om_set = _rate_limit(om_set, om_target, p[P.TDACC] * dt)
         if p[P.TDMODE] == 0.0:
-            st[S.OMRT] = st[S.OMSET]
-        wob = st[S.WOBSET]
-        om_set = st[S.OMSET]
-        y = (st[S.X], st[S.V], st[S.E], st[S.PHI], st[S.OM], st[S.PHIRT], st[S.OMRT], st[S.INT], st[S.XH], st[S.Q])
-        stuck = st[S.STUCK] != 0.0
-        dirn = st[S.DIR]
+            y = (y[0], y[1], y[2], y[3], y[4], y[5], om_set, y[7], y[8], y[9])
+        edge = (phimax, sb, st[S.KLAST])
         if stuck:
-            r0, w0 = _surface(p, h, st[S.PHIMAX], st[S.SB], st[S.KLAST], y[3], sa, ca, cs, ss)
+            r0, w0 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
             f0, g0, u0, _ = _contact(p, y[0], y[1], y[2], r0, inv[1])
             t_cut0, t_fr0, t_cam0 = _torques(p, f0, g0, u0, w0, 0.0)
             brk = _breakaway(p, p[P.KTOR] * (y[5] - y[3]), t_cut0, t_fr0, t_cam0)
@@ -417,12 +436,12 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
                 stuck = False
                 dirn = brk
         om0 = y[4]
-        cut = (not stuck) and (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and y[3] >= st[S.PHIMAX] - 1e-12
+        cut = (not stuck) and (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and y[3] >= phimax - 1e-12
         y_start = y
-        y, f_start = _rk4(p, inv, h, st, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)
+        y, f_start = _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)
         sa = math.sin(nbit * y[3])
         ca = math.cos(nbit * y[3])
-        r1, w1 = _surface(p, h, st[S.PHIMAX], st[S.SB], st[S.KLAST], y[3], sa, ca, cs, ss)
+        r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
         f, g, u, de = _contact(p, y[0], y[1], y[2], r1, inv[1])
         if (f_start > 0.0) != (f > 0.0):
             # the contact opened or closed inside the step: redo it in N_SUB sub-steps
@@ -431,24 +450,24 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
             for _ in range(N_SUB):
                 sa = math.sin(nbit * y[3])
                 ca = math.cos(nbit * y[3])
-                y = _rk4(p, inv, h, st, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)[0]
+                y = _rk4(p, inv, h, edge, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)[0]
             sa = math.sin(nbit * y[3])
             ca = math.cos(nbit * y[3])
-            r1, w1 = _surface(p, h, st[S.PHIMAX], st[S.SB], st[S.KLAST], y[3], sa, ca, cs, ss)
+            r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
             f, g, u, de = _contact(p, y[0], y[1], y[2], r1, inv[1])
-        st[S.T] += dt
+        t += dt
         # stick detection: a slip that reaches zero speed sticks (breakaway tested next step)
         onset = False
         if not stuck:
             om1 = y[4]
             if (om0 > 0.0 and om1 <= 0.0) or (om0 < 0.0 and om1 >= 0.0) or (om0 == 0.0 and om1 * dirn < 0.0):
-                onset = (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and st[S.ARMED] != 0.0
+                onset = (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and armed
                 if onset:
-                    st[S.ARMED] = 0.0
+                    armed = False
                 y = (y[0], y[1], y[2], y[3], 0.0, y[5], y[6], y[7], y[8], y[9])
                 stuck = True
             elif y[4] > ONSET_ARM_FRACTION * y[6]:
-                st[S.ARMED] = 1.0
+                armed = True
         # end-of-step torques (outputs); the contact does not depend on phi', so a stick onset
         # (phi' set to 0) leaves the end-of-step contact above unchanged
         t_cut, t_fr, t_cam = _torques(p, f, g, u, w1, y[4])
@@ -461,43 +480,48 @@ def _advance_one(p, st, h, om_target, wob_target, n_steps, dt, stats, rec, rec_e
             sgn = 1.0 if y[4] > 0.0 else (-1.0 if y[4] < 0.0 else dirn)
             tb = sgn * t_fr + t_cam
             t_cam_out = t_cam
-            cutting = sgn > 0.0 and y[3] >= st[S.PHIMAX]
+            cutting = sgn > 0.0 and y[3] >= phimax
             if cutting:
                 tb += t_cut
         # cut surface and history, at accepted steps only (the tip path minus the profile)
         phi_new = y[3]
-        if phi_new > st[S.PHIMAX]:
+        if phi_new > phimax:
             s_prev = _hist_at(h, phi_new - pitch, dphi_grid, H_Y)
             s_new = max(s_prev, y[0] - y[2] - p[P.S0] * sa)
-            _write_history(p, st, h, st[S.PHIMAX], st[S.SB], st[S.T] - dt, phi_new, s_new, st[S.T])
-            st[S.PHIMAX] = phi_new
-            st[S.SB] = s_new
+            _write_history(p, st, h, phimax, sb, t - dt, phi_new, s_new, t)
+            phimax = phi_new
+            sb = s_new
+            hole = st[S.YSUM] / m_blade
         d = p[P.NBL] * u if cutting else 0.0
-        hole = st[S.YSUM] / m_blade
         x_rel = y[0] - hole
-        st[S.X], st[S.V], st[S.E], st[S.PHI], st[S.OM] = y[0], y[1], y[2], y[3], y[4]
-        st[S.PHIRT], st[S.OMRT], st[S.INT], st[S.XH], st[S.Q] = y[5], y[6], y[7], y[8], y[9]
-        st[S.STUCK] = 1.0 if stuck else 0.0
-        st[S.DIR] = dirn
-        st[S.F] = f
-        st[S.TB] = tb
-        st[S.D] = d
-        st[S.G] = g
         recording = rec_every > 0 and (i + 1) % rec_every == 0
         if recording or i == n_steps - 1:
-            st[S.TN] = st[S.T] - _hist_at(h, st[S.PHIMAX] - pitch, dphi_grid, H_T)
+            tn = t - _hist_at(h, phimax - pitch, dphi_grid, H_T)
         # blow-up guard: never let NaN out
         if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[3]) and math.isfinite(y[4])):
-            st[S.ERR] = 1.0
+            err = 1.0
         elif abs(y[4]) > 1e3 or abs(x_rel) > 10.0:
-            st[S.ERR] = 2.0
-        _accumulate(p, stats, dt, st, y, f, g, tb, ts, wob, x_rel, onset, stuck, y[1] - de, de, t_cam_out)
-        stats[ST.DEPTH_END] = y[0]
-        stats[ST.SURF_END] = hole
+            err = 2.0
+        _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, y[1] - de, de, t_cam_out)
         if recording:
             r = (i + 1) // rec_every - 1
             if r < n_rec:
-                _record(rec, r, st, y, x_rel, hole, wob, f, tb, d, ts, stuck, g, p[P.KD] * (y[8] - y[0]))
+                _record(rec, r, t, tn, y, x_rel, hole, wob, f, tb, d, ts, stuck, g, p[P.KD] * (y[8] - y[0]))
+    if n_done > 0:
+        stats[ST.DEPTH_END] = y[0]
+        stats[ST.SURF_END] = hole
+    st[S.X], st[S.V], st[S.E], st[S.PHI], st[S.OM] = y[0], y[1], y[2], y[3], y[4]
+    st[S.PHIRT], st[S.OMRT], st[S.INT], st[S.XH], st[S.Q] = y[5], y[6], y[7], y[8], y[9]
+    st[S.T] = t
+    st[S.WOBSET] = wob
+    st[S.OMSET] = om_set
+    st[S.STUCK] = 1.0 if stuck else 0.0
+    st[S.DIR] = dirn
+    st[S.ARMED] = 1.0 if armed else 0.0
+    st[S.PHIMAX] = phimax
+    st[S.SB] = sb
+    st[S.ERR] = err
+    st[S.F], st[S.TB], st[S.D], st[S.G], st[S.TN] = f, tb, d, g, tn
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
