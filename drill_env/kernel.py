@@ -12,7 +12,7 @@ from :mod:`drill_env.schema` (``P.*``, ``S.*``, ``ST.*``, ``R.*``):
 * ``stats[b, ST.*]``   interval statistics accumulated over the call (reset by the caller);
 * ``rec[b, r, R.*]``   optional record every ``rec_every`` steps.
 
-The step is split into small jitted pieces (numba inlines them): setpoint rate limits, the
+The step is split into small jitted pieces (LLVM inlines them, ``forceinline``): setpoint rate limits, the
 surface under the bit (:func:`_surface`), the bit-rock contact (:func:`_contact`), the torque
 on bit (:func:`_torques`), the derivatives (:func:`_rhs`), one RK4 step (:func:`_rk4`), the
 breakaway and stick tests, the history write (:func:`_write_history`), the statistics
@@ -52,7 +52,7 @@ N_H = 2
 
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _hist_at(h, theta, dphi, field):
     """History ``field`` at bit angle ``theta`` (linear interpolation on the angle grid)."""
     mask = h.shape[0] - 1  # the ring length is a power of two
@@ -64,7 +64,7 @@ def _hist_at(h, theta, dphi, field):
     return h[i0, field] + f * (h[i1, field] - h[i0, field])
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _base_surface(h, theta, dphi, phimax, sb, klast):
     """Base cut surface S (m) at bit angle ``theta`` <= phimax: grid interpolation, and between
     the last grid sample and phimax towards the leading edge (``sb`` at ``phimax``), which the
@@ -79,7 +79,7 @@ def _base_surface(h, theta, dphi, phimax, sb, klast):
     return _hist_at(h, theta, dphi, H_Y)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _surface(p, h, phimax, sb, klast, phi, sa, ca, cshift, sshift):
     """Rock surface under the cutter tip (docs/model.md Eq. M9) and the profile's flank slope.
 
@@ -104,7 +104,7 @@ def _surface(p, h, phimax, sb, klast, phi, sa, ca, cshift, sshift):
     return s_here + prof, s0 * p[P.NBIT] * ca - (prof - prof_prev) / pitch
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _contact(p, x, v, e, r, inv_cr):
     """Bit-rock contact in series with the RGD interface (docs/model.md Eqs. M6-M8).
 
@@ -134,7 +134,7 @@ def _contact(p, x, v, e, r, inv_cr):
     return wc + g * wmax, g, u, v
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _torques(p, f, g, u, w, om):
     """Parts of the torque on bit (Eq. 10, docs/model.md Eqs. M10a-c), N m.
 
@@ -152,7 +152,7 @@ def _torques(p, f, g, u, w, om):
     return 0.5 * a * a * p[P.EPS] * p[P.NBL] * u, 0.5 * mu * p[P.GAMMA] * a * g * p[P.WFMAX], -f * w
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, sa, ca, r, w):
     """Derivatives of y = (X, X', e, phi, phi', phi_rt, phi_rt', integral, X_h, q) (Eqs. M5-M15).
 
@@ -199,7 +199,7 @@ def _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, sa, ca, r, w):
     return (v, dv, de, dphi, dom, omrt, domrt, dint, dxh, dq), f, tb, u, g
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _reciprocals(p):
     """(1 / m_a, 1 / c_R, 1 / I_tor, 1 / (k_d tau_ad), 1 / (4 k_d tau_ad^2)): divisions of the
     derivatives done once per call."""
@@ -207,14 +207,14 @@ def _reciprocals(p):
     return 1.0 / p[P.MA], 1.0 / p[P.CR], 1.0 / p[P.ITOR], 1.0 / (p[P.KD] * tau), 1.0 / (4.0 * p[P.KD] * tau * tau)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _axpy(y, h, k):
     """y + h k for the 10-tuples of states and derivatives."""
     return (y[0] + h * k[0], y[1] + h * k[1], y[2] + h * k[2], y[3] + h * k[3], y[4] + h * k[4],
             y[5] + h * k[5], y[6] + h * k[6], y[7] + h * k[7], y[8] + h * k[8], y[9] + h * k[9])
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _rotate(sin_a, cos_a, delta, angle):
     """sin and cos of (a + delta) from those of a: a short Taylor series of sin/cos(delta)
     (relative error below 1e-10 for |delta| <= 0.3); beyond that, exact at ``angle`` = a + delta."""
@@ -226,7 +226,7 @@ def _rotate(sin_a, cos_a, delta, angle):
     return sin_a * cd + cos_a * sd, cos_a * cd - sin_a * sd
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _stage(p, inv, h, edge, y, y0, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob):
     """Derivatives at stage state ``y`` of a step that started at ``y0`` with phase sin/cos ``sa``, ``ca``.
     ``edge``: (phi_max, S at phi_max, last grid index) of the history."""
@@ -236,7 +236,7 @@ def _stage(p, inv, h, edge, y, y0, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob
     return _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, s_k, c_k, r, w)[0]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss):
     """One classical RK4 step of length ``dt`` (s) from the state tuple ``y``, the step's mode
     (stuck / cutting) held. ``sa``, ``ca``: sin, cos of n_bit phi at the start; ``edge``: see
@@ -293,14 +293,14 @@ def _write_history(p, st, h, phi0, y0, t0, phi1, y1, t1):
         st[S.KLAST] = kend
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _rate_limit(value, target, max_step):
     """Move ``value`` towards ``target`` by at most ``max_step``."""
     dw = target - value
     return target if abs(dw) <= max_step else value + math.copysign(max_step, dw)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _breakaway(p, t_str, t_cut, t_fr_static, t_cam):
     """Breakaway test of a stuck bit (Eq. M11): +1 forward, -1 backward, 0 stays stuck."""
     ks = p[P.STATIC]
@@ -311,7 +311,7 @@ def _breakaway(p, t_str, t_cut, t_fr_static, t_cam):
     return 0.0
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, dz, de, t_cam):
     """Add one step to the interval statistics (schema ``STATS``)."""
     om = y[4]
@@ -357,7 +357,7 @@ def _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, dz, de,
     stats[ST.CAM_ENERGY] += t_cam * om * dt
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _record(rec, r, t, tn, y, x_rel, hole, wob, f, tb, d, ts, stuck, g, fs):
     """Write one record row (schema ``RECORD``) at time ``t`` (s) with delay ``tn`` (s)."""
     rec[r, R.T] = t
