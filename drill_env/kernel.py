@@ -228,24 +228,31 @@ def _rotate(sin_a, cos_a, delta, angle):
 
 @njit(cache=True, forceinline=True, error_model="numpy")
 def _stage(p, inv, h, edge, y, y0, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob):
-    """Derivatives at stage state ``y`` of a step that started at ``y0`` with phase sin/cos ``sa``, ``ca``.
+    """Derivatives and contact force at stage state ``y`` of a step that started at ``y0`` with
+    phase sin/cos ``sa``, ``ca``.
     ``edge``: (phi_max, S at phi_max, last grid index) of the history."""
     nbit = p[P.NBIT]
     s_k, c_k = _rotate(sa, ca, nbit * (y[3] - y0[3]), nbit * y[3])
     r, w = _surface(p, h, edge[0], edge[1], edge[2], y[3], s_k, c_k, cs, ss)
-    return _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, s_k, c_k, r, w)[0]
+    out = _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, s_k, c_k, r, w)
+    return out[0], out[1]
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
 def _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss):
     """One classical RK4 step of length ``dt`` (s) from the state tuple ``y``, the step's mode
     (stuck / cutting) held. ``sa``, ``ca``: sin, cos of n_bit phi at the start; ``edge``: see
-    :func:`_stage`. Returns the new state tuple and the contact force at the start of the step (N)."""
+    :func:`_stage`. Returns the new state tuple, the contact force at the start of the step (N)
+    and the axial works of the step (J, :func:`_axial_power`) by the RK4 quadrature of the stage
+    powers."""
     r, w = _surface(p, h, edge[0], edge[1], edge[2], y[3], sa, ca, cs, ss)
     k1, f_start, _, _, _ = _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, sa, ca, r, w)
-    k2 = _stage(p, inv, h, edge, _axpy(y, 0.5 * dt, k1), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
-    k3 = _stage(p, inv, h, edge, _axpy(y, 0.5 * dt, k2), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
-    k4 = _stage(p, inv, h, edge, _axpy(y, dt, k3), y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
+    y2 = _axpy(y, 0.5 * dt, k1)
+    k2, f2 = _stage(p, inv, h, edge, y2, y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
+    y3 = _axpy(y, 0.5 * dt, k2)
+    k3, f3 = _stage(p, inv, h, edge, y3, y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
+    y4 = _axpy(y, dt, k3)
+    k4, f4 = _stage(p, inv, h, edge, y4, y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
     h6 = dt / 6.0
     y_new = (
         y[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -259,7 +266,28 @@ def _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss):
         y[8] + h6 * (k1[8] + 2.0 * k2[8] + 2.0 * k3[8] + k4[8]),
         y[9] + h6 * (k1[9] + 2.0 * k2[9] + 2.0 * k3[9] + k4[9]),
     )
-    return y_new, f_start
+    a1 = _axial_power(p, y, k1, f_start)
+    a2 = _axial_power(p, y2, k2, f2)
+    a3 = _axial_power(p, y3, k3, f3)
+    a4 = _axial_power(p, y4, k4, f4)
+    work = (
+        h6 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]),
+        h6 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]),
+        h6 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2]),
+        h6 * (a1[3] + 2.0 * a2[3] + 2.0 * a3[3] + a4[3]),
+    )
+    return y_new, f_start, work
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _axial_power(p, y, k, f):
+    """Axial powers (W) at state ``y`` with derivatives ``k`` and contact force ``f``
+    (docs/model.md Sec. 10, energy balance): the hook's F_s X_h', the damping loss
+    c_d (X' - q) X', the contact damping loss c_R e'^2 and the tip's work on the rock F Z'
+    (Z' = X' - e'). Along the exact motion, hook power = d/dt (kinetic + string + contact
+    energy) + the three others."""
+    fs = p[P.KD] * (y[8] - y[0])
+    return fs * k[8], p[P.CD] * (y[1] - y[9]) * y[1], p[P.CR] * k[2] * k[2], f * (y[1] - k[2])
 
 
 @njit(cache=True, error_model="numpy")
@@ -312,10 +340,10 @@ def _breakaway(p, t_str, t_cut, t_fr_static, t_cam):
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
-def _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, dz, de, t_cam):
-    """Add one step to the interval statistics (schema ``STATS``)."""
+def _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, w_ax, t_cam):
+    """Add one step to the interval statistics (schema ``STATS``): end-of-step values times
+    ``dt``, except the axial works ``w_ax`` of the step (:func:`_axial_power`, J)."""
     om = y[4]
-    v = y[1]
     s0 = p[P.S0]
     fs = p[P.KD] * (y[8] - y[0])
     stats[ST.TIME] += dt
@@ -347,12 +375,12 @@ def _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, dz, de,
     stats[ST.WOBSET_INT] += wob * dt
     stats[ST.SURF_ENERGY] += ts * y[6] * dt
     stats[ST.FS_INT] += fs * dt
-    stats[ST.HOOK_WORK] += fs * (y[9] + (wob - fs) / p[P.KD] / p[P.ADTAU]) * dt  # F_s X_h' (M15)
+    stats[ST.HOOK_WORK] += w_ax[0]
     stats[ST.FS_MAX] = max(stats[ST.FS_MAX], fs)
     stats[ST.FS_MIN] = min(stats[ST.FS_MIN], fs)
-    stats[ST.AX_DAMP] += p[P.CD] * (v - y[9]) * v * dt
-    stats[ST.CONTACT_DAMP] += p[P.CR] * de * de * dt
-    stats[ST.ROCK_AX] += f * dz * dt
+    stats[ST.AX_DAMP] += w_ax[1]
+    stats[ST.CONTACT_DAMP] += w_ax[2]
+    stats[ST.ROCK_AX] += w_ax[3]
     stats[ST.TOR_DAMP] += p[P.CTOR] * om * om * dt
     stats[ST.CAM_ENERGY] += t_cam * om * dt
 
@@ -438,23 +466,25 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
         om0 = y[4]
         cut = (not stuck) and (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and y[3] >= phimax - 1e-12
         y_start = y
-        y, f_start = _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)
+        y, f_start, w_ax = _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)
         sa = math.sin(nbit * y[3])
         ca = math.cos(nbit * y[3])
         r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-        f, g, u, de = _contact(p, y[0], y[1], y[2], r1, inv[1])
+        f, g, u, _ = _contact(p, y[0], y[1], y[2], r1, inv[1])
         if (f_start > 0.0) != (f > 0.0):
             # the contact opened or closed inside the step: redo it in N_SUB sub-steps
             h_sub = dt / N_SUB
             y = y_start
+            w_ax = (0.0, 0.0, 0.0, 0.0)
             for _ in range(N_SUB):
                 sa = math.sin(nbit * y[3])
                 ca = math.cos(nbit * y[3])
-                y = _rk4(p, inv, h, edge, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)[0]
+                y, _, w = _rk4(p, inv, h, edge, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)
+                w_ax = (w_ax[0] + w[0], w_ax[1] + w[1], w_ax[2] + w[2], w_ax[3] + w[3])
             sa = math.sin(nbit * y[3])
             ca = math.cos(nbit * y[3])
             r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-            f, g, u, de = _contact(p, y[0], y[1], y[2], r1, inv[1])
+            f, g, u, _ = _contact(p, y[0], y[1], y[2], r1, inv[1])
         t += dt
         # stick detection: a slip that reaches zero speed sticks (breakaway tested next step)
         onset = False
@@ -502,7 +532,7 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
             err = 1.0
         elif abs(y[4]) > 1e3 or abs(x_rel) > 10.0:
             err = 2.0
-        _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, y[1] - de, de, t_cam_out)
+        _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, w_ax, t_cam_out)
         if recording:
             r = (i + 1) // rec_every - 1
             if r < n_rec:

@@ -9,6 +9,7 @@ import pytest
 
 import drill_env as de
 from drill_env import ModelParams, OperatingPoint, simulate, steady_state
+from drill_env.params import RPM
 
 
 def _zero_crossings(t: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -165,11 +166,11 @@ def test_a_small_kick_grows_into_stick_slip():
     assert late > 1e3 * max(early, 1e-4) and late > 2 * math.pi / 3
 
 
-def _energy_terms(tr_params, op, duration_s, start="rest", perturb=None):
+def _energy_terms(tr_params, op, duration_s, start="rest", perturb=None, dt_s=None):
     from drill_env import BatchSimulator
     from drill_env.schema import ST, S
 
-    sim = BatchSimulator([tr_params], [op], start=start, perturb=perturb)
+    sim = BatchSimulator([tr_params], [op], start=start, perturb=perturb, **({} if dt_s is None else {"dt_s": dt_s}))
     dq = tr_params.derived()
 
     def energies():
@@ -186,6 +187,14 @@ def _energy_terms(tr_params, op, duration_s, start="rest", perturb=None):
     return ax1 - ax0, tor1 - tor0, st, ST
 
 
+def _axial_balance_error(p, op, duration_s, dt_s=None):
+    """(hook work - energy change - losses - work on the rock) / the sum of their sizes, and the stats."""
+    d_ax, _, st, ST = _energy_terms(p, op, duration_s, dt_s=dt_s)
+    lhs = st[ST.HOOK_WORK]
+    rhs = d_ax + st[ST.AX_DAMP] + st[ST.CONTACT_DAMP] + st[ST.ROCK_AX]
+    return abs(lhs - rhs) / (abs(st[ST.HOOK_WORK]) + st[ST.AX_DAMP] + st[ST.CONTACT_DAMP] + abs(st[ST.ROCK_AX])), st, ST
+
+
 @pytest.mark.parametrize("length_m,wob_n,speed_rad_s,liftoff_s", [
     pytest.param(1000.0, 10e3, 4 * math.pi / 3, 0.1, id="1000m-lobed-bottom"),
     pytest.param(4000.0, 10e3, 1.5 * math.pi, 0.5, id="table3-bounce-impacts"),
@@ -193,15 +202,29 @@ def _energy_terms(tr_params, op, duration_s, start="rest", perturb=None):
 def test_axial_energy_balance_closes(length_m, wob_n, speed_rad_s, liftoff_s):
     """Hook work = change of (kinetic + string + contact) energy + damping + work on the rock,
     on the lobed bottom (the profile drives the axial motion), without stick-slip; in the
-    Table 3 case through repeated lift-offs and impacts (measured 2e-4 and 1e-4). In low-speed
-    chatter it closes only to a few per cent (docs/model.md Sec. 10)."""
-    p = ModelParams.paper(length_m)
-    d_ax, _, st, ST = _energy_terms(p, OperatingPoint(wob_n, speed_rad_s), 60.0)
+    Table 3 case through repeated lift-offs and impacts (measured 2e-4 at the default step)."""
+    err, st, ST = _axial_balance_error(ModelParams.paper(length_m), OperatingPoint(wob_n, speed_rad_s), 60.0)
     assert st[ST.AX_DAMP] > 0.0 and st[ST.STUCK_TIME] < 0.5  # a start-up stick only
     assert st[ST.LIFTOFF_TIME] > liftoff_s
-    lhs = st[ST.HOOK_WORK]
-    rhs = d_ax + st[ST.AX_DAMP] + st[ST.CONTACT_DAMP] + st[ST.ROCK_AX]
-    assert abs(lhs - rhs) < 1e-3 * (abs(st[ST.HOOK_WORK]) + st[ST.AX_DAMP] + st[ST.CONTACT_DAMP] + abs(st[ST.ROCK_AX]))
+    assert err < 1e-3
+
+
+@pytest.mark.parametrize("length_m,wob_n,speed_rad_s", [
+    pytest.param(1000.0, 40e3, 10 * RPM, id="1000m-low-speed-chatter"),
+    pytest.param(3000.0, 40e3, math.pi / 3, id="3000m-stick-slip-and-bounce"),
+])
+def test_axial_energy_balance_converges_through_chatter_and_stick_slip(length_m, wob_n, speed_rad_s):
+    """Where the set-valued wear-flat force switches branch many times a second (low-speed axial
+    chatter with lift-offs; stick-slip) the axial works are integrated with the RK4 stage
+    quadrature, so the balance error is that of the integration and falls with the step
+    (measured 2.9e-3 and 8.1e-3 at the default step, 1.1e-4 and 2.6e-4 at 0.5 ms; end-of-step
+    sums gave 4e-2 and 1.2e-1 that did not converge)."""
+    p, op = ModelParams.paper(length_m), OperatingPoint(wob_n, speed_rad_s)
+    err, st, ST = _axial_balance_error(p, op, 60.0)
+    assert st[ST.LIFTOFF_TIME] > 5.0 and st[ST.STUCK_TIME] > 5.0
+    assert err < 1.5e-2
+    fine, _, _ = _axial_balance_error(p, op, 60.0, dt_s=de.DEFAULT_DT_S / 5)
+    assert fine < 1e-3 and fine < err / 5
 
 
 def test_torsional_energy_balance_closes():
