@@ -153,15 +153,16 @@ def _torques(p, f, g, u, w, om):
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
-def _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, sa, ca, r, w):
+def _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, w, c):
     """Derivatives of y = (X, X', e, phi, phi', phi_rt, phi_rt', integral, X_h, q) (Eqs. M5-M15).
 
-    ``stuck``: bit held (phi' = 0). ``cut``: bit turning into new rock. ``r``, ``w``: surface
-    depth and undulation slope under the bit (:func:`_surface`). ``inv``: reciprocals of the
-    call (:func:`_reciprocals`). Also returns F, T_bit, u, g.
+    ``stuck``: bit held (phi' = 0). ``cut``: bit turning into new rock. ``w``: undulation slope
+    under the bit (:func:`_surface`); ``c``: the contact (F, g, u, e') at ``y``
+    (:func:`_contact`). ``inv``: reciprocals of the call (:func:`_reciprocals`). Also returns
+    T_bit.
     """
     x, v, e, phi, om, phirt, omrt, integ, xh, q = y
-    f, g, u, de = _contact(p, x, v, e, r, inv[1])
+    f, g, u, de = c
     fs = p[P.KD] * (xh - x)
     # Eq. 6 (M5): the bit mass between the string spring and the rock
     dv = (fs - p[P.CD] * (v - q) - f) * inv[0]
@@ -196,7 +197,7 @@ def _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, sa, ca, r, w):
     err = wob - fs
     dxh = q + err * inv[3]
     dq = err * inv[4]
-    return (v, dv, de, dphi, dom, omrt, domrt, dint, dxh, dq), f, tb, u, g
+    return (v, dv, de, dphi, dom, omrt, domrt, dint, dxh, dq), tb
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
@@ -234,19 +235,19 @@ def _stage(p, inv, h, edge, y, y0, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob
     nbit = p[P.NBIT]
     s_k, c_k = _rotate(sa, ca, nbit * (y[3] - y0[3]), nbit * y[3])
     r, w = _surface(p, h, edge[0], edge[1], edge[2], y[3], s_k, c_k, cs, ss)
-    out = _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, s_k, c_k, r, w)
-    return out[0], out[1]
+    c = _contact(p, y[0], y[1], y[2], r, inv[1])
+    return _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, w, c)[0], c[0]
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
-def _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss):
+def _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss, w0, c0):
     """One classical RK4 step of length ``dt`` (s) from the state tuple ``y``, the step's mode
     (stuck / cutting) held. ``sa``, ``ca``: sin, cos of n_bit phi at the start; ``edge``: see
-    :func:`_stage`. Returns the new state tuple, the contact force at the start of the step (N)
-    and the axial works of the step (J, :func:`_axial_power`) by the RK4 quadrature of the stage
-    powers."""
-    r, w = _surface(p, h, edge[0], edge[1], edge[2], y[3], sa, ca, cs, ss)
-    k1, f_start, _, _, _ = _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, sa, ca, r, w)
+    :func:`_stage`; ``w0``, ``c0``: surface slope and contact at the start (:func:`_surface`,
+    :func:`_contact`). Returns the new state tuple and the axial works of the step (J,
+    :func:`_axial_power`) by the RK4 quadrature of the stage powers."""
+    k1 = _rhs(p, inv, y, stuck, cut, dirn, om_set, wob, w0, c0)[0]
+    f_start = c0[0]
     y2 = _axpy(y, 0.5 * dt, k1)
     k2, f2 = _stage(p, inv, h, edge, y2, y, sa, ca, cs, ss, stuck, cut, dirn, om_set, wob)
     y3 = _axpy(y, 0.5 * dt, k2)
@@ -276,7 +277,7 @@ def _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss):
         h6 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2]),
         h6 * (a1[3] + 2.0 * a2[3] + 2.0 * a3[3] + a4[3]),
     )
-    return y_new, f_start, work
+    return y_new, work
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
@@ -446,6 +447,11 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
     # the end of the previous step (phi does not change between steps)
     sa = math.sin(nbit * y[3])
     ca = math.cos(nbit * y[3])
+    # surface slope and contact at the start of a step: here for the first, then those of the
+    # previous step's end (the same state and surface: the history written at the end of a step
+    # lies ahead of the angle a blade pass back that the surface under the bit reads)
+    r_s, w_s = _surface(p, h, phimax, sb, st[S.KLAST], y[3], sa, ca, cs, ss)
+    c_s = _contact(p, y[0], y[1], y[2], r_s, inv[1])
     for i in range(n_steps):
         if err != 0.0:
             break
@@ -456,9 +462,7 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
             y = (y[0], y[1], y[2], y[3], y[4], y[5], om_set, y[7], y[8], y[9])
         edge = (phimax, sb, st[S.KLAST])
         if stuck:
-            r0, w0 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-            f0, g0, u0, _ = _contact(p, y[0], y[1], y[2], r0, inv[1])
-            t_cut0, t_fr0, t_cam0 = _torques(p, f0, g0, u0, w0, 0.0)
+            t_cut0, t_fr0, t_cam0 = _torques(p, c_s[0], c_s[1], c_s[2], w_s, 0.0)
             brk = _breakaway(p, p[P.KTOR] * (y[5] - y[3]), t_cut0, t_fr0, t_cam0)
             if brk != 0.0:
                 stuck = False
@@ -466,12 +470,12 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
         om0 = y[4]
         cut = (not stuck) and (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and y[3] >= phimax - 1e-12
         y_start = y
-        y, f_start, w_ax = _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)
+        y, w_ax = _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss, w_s, c_s)
         sa = math.sin(nbit * y[3])
         ca = math.cos(nbit * y[3])
         r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-        f, g, u, _ = _contact(p, y[0], y[1], y[2], r1, inv[1])
-        if (f_start > 0.0) != (f > 0.0):
+        c1 = _contact(p, y[0], y[1], y[2], r1, inv[1])
+        if (c_s[0] > 0.0) != (c1[0] > 0.0):
             # the contact opened or closed inside the step: redo it in N_SUB sub-steps
             h_sub = dt / N_SUB
             y = y_start
@@ -479,12 +483,16 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
             for _ in range(N_SUB):
                 sa = math.sin(nbit * y[3])
                 ca = math.cos(nbit * y[3])
-                y, _, w = _rk4(p, inv, h, edge, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss)
+                r_k, w_k = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
+                c_k = _contact(p, y[0], y[1], y[2], r_k, inv[1])
+                y, w = _rk4(p, inv, h, edge, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss, w_k, c_k)
                 w_ax = (w_ax[0] + w[0], w_ax[1] + w[1], w_ax[2] + w[2], w_ax[3] + w[3])
             sa = math.sin(nbit * y[3])
             ca = math.cos(nbit * y[3])
             r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-            f, g, u, _ = _contact(p, y[0], y[1], y[2], r1, inv[1])
+            c1 = _contact(p, y[0], y[1], y[2], r1, inv[1])
+        f, g, u = c1[0], c1[1], c1[2]
+        w_s, c_s = w1, c1
         t += dt
         # stick detection: a slip that reaches zero speed sticks (breakaway tested next step)
         onset = False
