@@ -3,27 +3,59 @@
     .venv/bin/python benchmarks/bench_env.py [--seconds 5]
 
 * one env through ``gymnasium.make`` (all default wrappers), random actions, 1 s interval;
-* the vector env (``make_vec``, vector_entry_point) with 64 scenarios, one compiled call per step.
+* the vector env (``make_vec``, vector_entry_point) with 64 scenarios, one compiled call per step;
+* where a vector step's time goes: the compiled kernel on numba's threads and on one thread,
+  and the env's own Python work.
 Targets: >= 1,000 steps/s (single) and >= 10,000 env steps/s (vector, 64) on 2 cores.
 
-Measured 2026-12-15 on the 2-core dev machine while it was shared with other jobs (load 2.7-4),
-best of 3 runs of ``--seconds 3`` interleaved with the code before the lean step (in brackets):
-single env 1,037 steps/s (780); vector env 4,544 env steps/s surface (4,231), 4,702 downhole
-(3,882). At that load the compiled kernel alone took 10-19 ms per vector step (64 x 400
-steps, 2 numba threads, workqueue layer), i.e. at most about 6,400 env steps/s; the env's
-Python work per vector step is now a few tenths of a millisecond (sensor-noise draws, one per
-sub-env generator, are the largest part).
+Measured figures: README, Speed (one copy).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import time
 
 import gymnasium as gym
+import numba
+import numpy as np
 from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
 
 import drill_env  # noqa: F401  (registers DrillString-v0)
+from drill_env import simulator
+
+
+def vector_step_split(num_envs: int, steps: int, threads: int) -> tuple[float, float]:
+    """(kernel, rest) milliseconds per vector step with ``threads`` numba threads: random
+    actions, the kernel call timed inside the env's step."""
+    kern = simulator.K.advance_batch
+    spent = [0.0]
+
+    def timed(*a):
+        t = time.perf_counter()
+        kern(*a)
+        spent[0] += time.perf_counter() - t
+
+    old = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    venv = gym.make_vec("DrillString-v0", num_envs=num_envs, vectorization_mode="vector_entry_point")
+    try:
+        venv.reset(seed=0)
+        rng = np.random.default_rng(0)
+        acts = rng.uniform(-1, 1, (steps + 5, num_envs, venv.single_action_space.shape[0])).astype(np.float32)
+        for a in acts[:5]:
+            venv.step(a)
+        simulator.K.advance_batch = timed
+        t0 = time.perf_counter()
+        for a in acts[5:]:
+            venv.step(a)
+        total = time.perf_counter() - t0
+    finally:
+        simulator.K.advance_batch = kern
+        numba.set_num_threads(old)
+        venv.close()
+    return spent[0] / steps * 1e3, (total - spent[0]) / steps * 1e3
 
 
 def main() -> None:
@@ -45,6 +77,11 @@ def main() -> None:
         vsps = benchmark_vector_step(venv, target_duration=args.seconds, seed=0)
         print(f"vector env ({args.num_envs} scenarios, {mode}): {vsps:,.0f} env steps/s (target >= 10,000)")
         venv.close()
+    n_thr = numba.config.NUMBA_NUM_THREADS
+    k_n, py_n = vector_step_split(args.num_envs, 100, n_thr)
+    k_1, _ = vector_step_split(args.num_envs, 100, 1)
+    print(f"vector step split (surface, 100 steps): kernel {k_n:.2f} ms on {n_thr} threads ({k_1:.2f} ms on 1:"
+          f" speed-up {k_1 / k_n:.2f}), env's own Python work {py_n:.2f} ms")
 
 
 if __name__ == "__main__":
