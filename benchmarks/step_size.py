@@ -20,6 +20,7 @@ from scipy.stats import bootstrap
 
 import drill_env as de
 from drill_env import BatchSimulator, ModelParams, OperatingPoint
+from drill_env.metrics import rop_m_h
 from drill_env.schema import ST
 
 
@@ -32,7 +33,7 @@ def _statistics(params, ops, dt_s: float, warm_s: float, measure_s: float) -> di
     return {
         "stuck fraction": st[:, ST.STUCK_TIME] / t,
         "stick onsets / s": st[:, ST.ONSETS] / t,
-        "ROP (m/h)": (st[:, ST.DEPTH_END] - st[:, ST.DEPTH_START]) / t * 3600.0,
+        "ROP (m/h)": rop_m_h(st[:, ST.SURF_END] - st[:, ST.SURF_START], t),
         "bounce area (mm s / s)": st[:, ST.BOUNCE_AREA] / t * 1e3,
         "bit speed std (rad/s)": np.sqrt(np.maximum(st[:, ST.OM_SQ] / t - (st[:, ST.OM_INT] / t) ** 2, 0.0)),
         "surface torque std (kN m)": np.sqrt(np.maximum(st[:, ST.TS_SQ] / t - (st[:, ST.TS_INT] / t) ** 2, 0.0)) / 1e3,

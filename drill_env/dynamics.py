@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import interval_mse, summarize
+from .metrics import SECONDS_PER_HOUR, interval_mse, rop_m_h, summarize
 from .params import RPM, UNCERTAIN_PARAMETERS, UNCERTAIN_SPREAD, ModelParams, OperatingPoint, uncertain_defaults
 from .schema import ST
 from .simulator import BatchSimulator, Trajectory, steady_state
@@ -85,7 +85,7 @@ def _rop_mse(st: np.ndarray, params: Sequence[ModelParams]) -> tuple[np.ndarray,
     """ROP (m/h) and Teale's MSE (Pa) of interval statistics: mean(F)/A + int(T w)/(A depth)."""
     area = np.array([math.pi * p.rock.bit_radius_m**2 for p in params])
     depth = st[:, ST.SURF_END] - st[:, ST.SURF_START]
-    rop = depth / st[:, ST.TIME] * 3600.0
+    rop = rop_m_h(depth, st[:, ST.TIME])
     return rop, interval_mse(st[:, ST.F_INT], st[:, ST.BIT_ENERGY], depth, st[:, ST.TIME], area)
 
 
@@ -161,7 +161,7 @@ def vibration_cost(duration_s: float = 300.0) -> dict[str, Any]:
         area = math.pi * params[i].rock.bit_radius_m**2
         mse_ss = w / area + 2 * math.pi * ss.torque_on_bit_n_m / (area * ss.depth_of_cut_m)
         rows.append({"regime": regime(float(stuck[i]), float(bounce[i])), "length_m": L, "wob_n": w, "table_speed_rad_s": om, "stuck": float(stuck[i]),
-                     "bounce": float(bounce[i]), "rop_m_h": float(rop[i]), "rop_steady_m_h": ss.rop_m_s * 3600.0,
+                     "bounce": float(bounce[i]), "rop_m_h": float(rop[i]), "rop_steady_m_h": ss.rop_m_s * SECONDS_PER_HOUR,
                      "mse_pa": float(mse[i]), "mse_steady_pa": mse_ss})
     return {"duration_s": duration_s, "rows": rows}
 

@@ -27,6 +27,8 @@ __all__ = [
     "stuck_fraction",
     "bounce_area",
     "max_negative_displacement",
+    "SECONDS_PER_HOUR",
+    "rop_m_h",
     "rate_of_penetration",
     "mechanical_specific_energy",
     "interval_mse",
@@ -136,6 +138,16 @@ def max_negative_displacement(traj: Trajectory, transient_s: float = 0.0) -> flo
     return float(traj.x_m[_window(traj, transient_s)].min())
 
 
+SECONDS_PER_HOUR = 3600.0
+"""Seconds per hour: rates of penetration are reported in m/h."""
+
+
+def rop_m_h(drilled_m, time_s):
+    """Rate of penetration, m/h, of ``drilled_m`` metres drilled in ``time_s`` seconds (floats or
+    arrays; no clamp: callers that want ROP >= 0 clamp)."""
+    return drilled_m / time_s * SECONDS_PER_HOUR
+
+
 def rate_of_penetration(traj: Trajectory, transient_s: float | None = None) -> float:
     """Mean rate of penetration after the transient, m/h (progression of the cut hole bottom,
     which is monotone; the bit's own depth adds its bounded vibration x)."""
@@ -144,7 +156,7 @@ def rate_of_penetration(traj: Trajectory, transient_s: float | None = None) -> f
     dt = traj.t_s[i1] - traj.t_s[i0]
     if dt <= 0:
         return 0.0
-    return float((traj.hole_depth_m[i1] - traj.hole_depth_m[i0]) / dt * 3600.0)
+    return float(rop_m_h(traj.hole_depth_m[i1] - traj.hole_depth_m[i0], dt))
 
 
 def mechanical_specific_energy(traj: Trajectory, transient_s: float | None = None) -> float:
@@ -155,7 +167,7 @@ def mechanical_specific_energy(traj: Trajectory, transient_s: float | None = Non
     m = _window(traj, transient_s)
     a = traj.params.rock.bit_radius_m
     area = math.pi * a * a
-    rop = rate_of_penetration(traj, transient_s) / 3600.0
+    rop = rate_of_penetration(traj, transient_s) / SECONDS_PER_HOUR
     power = float(np.mean(traj.torque_on_bit_n_m[m] * traj.bit_speed_rad_s[m]))
     if rop <= 0:
         return math.inf

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import kernel as K
-from ..metrics import interval_mse, severity_index
+from ..metrics import SECONDS_PER_HOUR, interval_mse, rop_m_h, severity_index
 from ..schema import P, S
 from ..simulator import BatchSimulator
 from .config import EnvConfig, Scenario, speed_loop_gains
@@ -412,7 +412,7 @@ class DrillBatch:
         self.steps += 1
         tint = np.maximum(st[:, K.ST.TIME], 1e-12)
         # ---- interval quantities
-        rop_m_h = np.maximum(0.0, (st[:, K.ST.SURF_END] - st[:, K.ST.SURF_START]) / tint * 3600.0)
+        rop_interval = np.maximum(0.0, rop_m_h(st[:, K.ST.SURF_END] - st[:, K.ST.SURF_START], tint))
         stuck_frac = st[:, K.ST.STUCK_TIME] / tint
         onsets = st[:, K.ST.ONSETS]
         power = np.maximum(0.0, st[:, K.ST.SURF_ENERGY] / tint)
@@ -476,7 +476,7 @@ class DrillBatch:
         info: dict[str, Any] = dict(metrics)
         info["t_s"] = t_end.astype(float)
         info["interval"] = {
-            "rop_m_h": rop_m_h,
+            "rop_m_h": rop_interval,
             "stuck_fraction": stuck_frac,
             "stick_onsets": onsets.astype(np.int64),
             "bounce_area_m_s": st[:, K.ST.BOUNCE_AREA].copy(),
@@ -513,7 +513,7 @@ class DrillBatch:
             "stuck_fraction": np.where(has, e["stuck"] / t, 0.0),
             "stick_onsets": n_on.astype(np.int64),
             "bounce_area_m_s": e["bounce"].copy(),
-            "rop_m_h": np.where(has, rop_m_s * 3600.0, 0.0),
+            "rop_m_h": np.where(has, rop_m_s * SECONDS_PER_HOUR, 0.0),
             "mse_pa": np.where(has, mse, math.inf),
             "mean_bit_speed_rad_s": np.where(has, om_mean, 0.0),
             "drilled_m": drilled,

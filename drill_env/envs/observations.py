@@ -26,6 +26,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..metrics import rop_m_h
 from ..schema import ST
 
 __all__ = ["Obs", "OBSERVATIONS", "KINDS", "GROUPS", "OBS", "OBS_BOUND", "TORQUE_SCALE_N_M", "FORCE_SCALE_N",
@@ -262,7 +263,7 @@ class ObservationPlan:
                 m = st[:, srcs[0]] / tc
                 v = np.sqrt(np.maximum(0.0, st[:, srcs[1]] / tc - m**2)) / sc
             elif kind == "rate_per_h":
-                v = (st[:, srcs[1]] - st[:, srcs[0]]) / tc * 3600.0 / sc
+                v = rop_m_h(st[:, srcs[1]] - st[:, srcs[0]], tc) / sc
             elif kind == "mean_rel":
                 v = st[:, srcs[0]] / (sc * tc)
             elif kind == "action":

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from .. import kernel as K
-from ..metrics import interval_mse
+from ..metrics import interval_mse, rop_m_h
 
 __all__ = ["REWARD_SPEC", "STAT_KEYS", "interval_stats", "reward_terms", "reward_contributions", "reward_table_markdown",
            "STICK_SLIP_CAP", "MSE_CAP", "DAMAGE_FORCE_REF_N"]
@@ -128,7 +128,7 @@ def reward_contributions(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarra
     area = math.pi * s["bit_radius_m"] ** 2
     drilled = s["drilled_m"]
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        rop_m_h = np.maximum(0.0, drilled / t * 3600.0)
+        rop = np.maximum(0.0, rop_m_h(drilled, t))
         severity = np.maximum(0.0, s["om_max"] - s["om_min"]) / (2.0 * cfg.slip_speed_ref_rad_s)
         stick = (s["stuck_time_s"] / t + 0.5 * np.minimum(s["onsets"], STICK_SLIP_CAP)
                  + 0.5 * np.minimum(severity, STICK_SLIP_CAP))
@@ -142,7 +142,7 @@ def reward_contributions(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarra
         impact = np.where(s["bounce_time_s"] > 0, np.maximum(0.0, s["f_max"] - s["f_int"] / t) / DAMAGE_FORCE_REF_N, 0.0)
         torque_ratio = s["ts_max_n_m"] / s["yield_n_m"]
     c = {
-        "rop": rop_m_h / cfg.rop_ref_m_h,
+        "rop": rop / cfg.rop_ref_m_h,
         "stick_slip": stick,
         "bounce": s["bounce_area_m_s"] / (s["s0_m"] * t),
         "effort": s["effort_sq"] / (4.0 * s["action_dim"]),
