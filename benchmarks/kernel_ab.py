@@ -5,8 +5,10 @@
 
 This VM's speed drifts by up to a factor 2 within minutes, so figures from separate runs do
 not compare. Here both kernels run in one process, alternating, each on the same inputs:
-the Table 2 case (30 s, one thread) and the env's 64 scenarios after 30 random-action steps
-(3 vector steps, one thread and numba's threads). Printed: the minimum over the repetitions
+the Table 2 case (30 s, one thread), the env's 64 scenarios after 30 random-action steps
+(3 vector steps at the same setpoints, one thread and numba's threads), and the same 64 with
+new random setpoints every vector step (``REPLAY_STEPS``, one thread: the violent regime of
+training). Printed: the minimum over the repetitions
 and the ratio of the medians. The kernel of REV is loaded from ``git show REV:drill_env/kernel.py``
 as a temporary module of the package (removed on exit); it must use the same schema.
 """
@@ -29,6 +31,9 @@ import drill_env as de
 from drill_env import BatchSimulator, ModelParams, OperatingPoint
 from drill_env import kernel as current
 
+REPLAY_STEPS = 10
+"""Vector steps of random actions replayed (new setpoints every control interval, as in training)."""
+
 
 def _inputs() -> dict[str, tuple[np.ndarray, ...]]:
     venv = gym.make_vec("DrillString-v0", num_envs=64, vectorization_mode="vector_entry_point")
@@ -38,10 +43,14 @@ def _inputs() -> dict[str, tuple[np.ndarray, ...]]:
         venv.step(rng.uniform(-1, 1, (64, venv.single_action_space.shape[0])).astype(np.float32))
     sim = venv.unwrapped._batch.sim
     env = (sim.p.copy(), sim.state.copy(), sim.hist.copy(), sim.setpoints.copy())
+    # setpoints of random actions over the next steps, as the env maps them (replayed below)
+    batch = venv.unwrapped._batch
+    sps = np.stack([batch.action_to_setpoints(rng.uniform(-1, 1, (64, 2))) for _ in range(REPLAY_STEPS)])
     venv.close()
     one = BatchSimulator([ModelParams.paper(4000)], [OperatingPoint(40e3, math.pi / 3)])
     one.advance(10)
-    return {"table2": (one.p.copy(), one.state.copy(), one.hist.copy(), one.setpoints.copy()), "env64": env}
+    return {"table2": (one.p.copy(), one.state.copy(), one.hist.copy(), one.setpoints.copy()), "env64": env,
+            "env64_random": (*env[:3], sps)}
 
 
 def _run(k, case: tuple[np.ndarray, ...], n_steps: int, calls: int, parallel: bool) -> float:
@@ -52,8 +61,8 @@ def _run(k, case: tuple[np.ndarray, ...], n_steps: int, calls: int, parallel: bo
     k.reset_stats(stats)
     fn = k.advance_batch if parallel else k.advance_batch_serial
     t = time.perf_counter()
-    for _ in range(calls):
-        fn(p, s, h, sp, n_steps, de.DEFAULT_DT_S, stats, rec, 0)
+    for c in range(calls):
+        fn(p, s, h, sp[c] if sp.ndim == 3 else sp, n_steps, de.DEFAULT_DT_S, stats, rec, 0)
     return time.perf_counter() - t
 
 
@@ -75,7 +84,8 @@ def main() -> None:
         n1 = int(round(30.0 / de.DEFAULT_DT_S))
         cases = [("Table 2, 1 thread, ns/step", "table2", n1, 1, False, n1),
                  ("env64, 1 thread, ns/step", "env64", 400, 3, False, 3 * 64 * 400),
-                 ("env64, numba threads, ms per vector step", "env64", 400, 3, True, 3)]
+                 ("env64, numba threads, ms per vector step", "env64", 400, 3, True, 3),
+                 ("env64 random actions, 1 thread, ns/step", "env64_random", 400, REPLAY_STEPS, False, REPLAY_STEPS * 64 * 400)]
         kernels = [("base " + args.rev, base), ("current", current)]
         for _, k in kernels:  # compile / warm
             for _, key, n, _c, par, _ in cases:
