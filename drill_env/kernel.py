@@ -341,6 +341,41 @@ def _breakaway(p, t_str, t_cut, t_fr_static, t_cam):
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
+def _stick_test(y, om0, dirn, armed):
+    """Stick detection after a slipping step from bit speed ``om0``: a slip that reaches zero
+    speed sticks (phi' set to 0; breakaway is tested at the next step). Returns (state, stuck,
+    onset, armed): ``onset`` if a forward slip stuck while armed (a new stick-slip cycle,
+    ``ONSET_ARM_FRACTION``), which disarms; a bit turning faster than that fraction of the table
+    speed re-arms."""
+    om1 = y[4]
+    if (om0 > 0.0 and om1 <= 0.0) or (om0 < 0.0 and om1 >= 0.0) or (om0 == 0.0 and om1 * dirn < 0.0):
+        onset = (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and armed
+        if onset:
+            armed = False
+        return (y[0], y[1], y[2], y[3], 0.0, y[5], y[6], y[7], y[8], y[9]), True, onset, armed
+    if y[4] > ONSET_ARM_FRACTION * y[6]:
+        armed = True
+    return y, False, False, armed
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _torques_out(p, y, f, g, u, w, stuck, dirn, phimax):
+    """End-of-step torques (outputs, N m) from the end-of-step contact: (torque on bit, surface
+    (string) torque, profile reaction torque while slipping, cutting new rock?). A stuck bit
+    holds the string torque (Eq. M11)."""
+    t_cut, t_fr, t_cam = _torques(p, f, g, u, w, y[4])
+    ts = p[P.KTOR] * (y[5] - y[3])
+    if stuck:
+        return ts, ts, 0.0, False
+    sgn = 1.0 if y[4] > 0.0 else (-1.0 if y[4] < 0.0 else dirn)
+    tb = sgn * t_fr + t_cam
+    cutting = sgn > 0.0 and y[3] >= phimax
+    if cutting:
+        tb += t_cut
+    return tb, ts, t_cam, cutting
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _accumulate(p, stats, dt, y, f, g, tb, ts, wob, x_rel, onset, stuck, w_ax, t_cam):
     """Add one step to the interval statistics (schema ``STATS``): end-of-step values times
     ``dt``, except the axial works ``w_ax`` of the step (:func:`_axial_power`, J)."""
@@ -494,33 +529,12 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
         f, g, u = c1[0], c1[1], c1[2]
         w_s, c_s = w1, c1
         t += dt
-        # stick detection: a slip that reaches zero speed sticks (breakaway tested next step)
         onset = False
         if not stuck:
-            om1 = y[4]
-            if (om0 > 0.0 and om1 <= 0.0) or (om0 < 0.0 and om1 >= 0.0) or (om0 == 0.0 and om1 * dirn < 0.0):
-                onset = (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and armed
-                if onset:
-                    armed = False
-                y = (y[0], y[1], y[2], y[3], 0.0, y[5], y[6], y[7], y[8], y[9])
-                stuck = True
-            elif y[4] > ONSET_ARM_FRACTION * y[6]:
-                armed = True
+            y, stuck, onset, armed = _stick_test(y, om0, dirn, armed)
         # end-of-step torques (outputs); the contact does not depend on phi', so a stick onset
         # (phi' set to 0) leaves the end-of-step contact above unchanged
-        t_cut, t_fr, t_cam = _torques(p, f, g, u, w1, y[4])
-        ts = p[P.KTOR] * (y[5] - y[3])
-        cutting = False
-        if stuck:
-            tb = ts
-            t_cam_out = 0.0
-        else:
-            sgn = 1.0 if y[4] > 0.0 else (-1.0 if y[4] < 0.0 else dirn)
-            tb = sgn * t_fr + t_cam
-            t_cam_out = t_cam
-            cutting = sgn > 0.0 and y[3] >= phimax
-            if cutting:
-                tb += t_cut
+        tb, ts, t_cam_out, cutting = _torques_out(p, y, f, g, u, w1, stuck, dirn, phimax)
         # cut surface and history, at accepted steps only (the tip path minus the profile)
         phi_new = y[3]
         if phi_new > phimax:
