@@ -58,13 +58,20 @@ def test_determinism_bitwise():
         assert np.array_equal(getattr(a, name), getattr(b, name))
 
 
-def test_chunked_advance_equals_one_call():
-    """Advancing in chunks keeps state and history: identical to one long call."""
-    p, op = ModelParams.paper(4000), OperatingPoint(40e3, math.pi / 3)
+@pytest.mark.parametrize("wob_n,speed_rad_s,n_steps,chunk", [
+    pytest.param(40e3, math.pi / 3, 20000, 1000, id="table2-chunks-of-1000"),
+    pytest.param(40e3, math.pi / 3, 4000, 1, id="table2-single-steps"),
+    pytest.param(10e3, 1.5 * math.pi, 4000, 1, id="table3-bounce-single-steps"),
+])
+def test_chunked_advance_equals_one_call(wob_n, speed_rad_s, n_steps, chunk):
+    """Advancing in chunks keeps state and history: identical to one long call. Within a call
+    the kernel carries the state in locals and reuses a step's end contact for the next step's
+    start; a call recomputes both from the arrays, so single-step calls check that reuse."""
+    p, op = ModelParams.paper(4000), OperatingPoint(wob_n, speed_rad_s)
     one = BatchSimulator([p], [op])
-    rec1 = one.advance(20000, rec_every=10)
+    rec1 = one.advance(n_steps, rec_every=10 if chunk >= 10 else 1)
     many = BatchSimulator([p], [op])
-    recs = [many.advance(1000, rec_every=10) for _ in range(20)]
+    recs = [many.advance(chunk, rec_every=10 if chunk >= 10 else 1) for _ in range(n_steps // chunk)]
     rec2 = np.concatenate(recs, axis=1)
     assert np.array_equal(rec1[..., 1:], rec2[..., 1:])  # time itself accumulates in a different order
     assert np.allclose(rec1[..., K.R.T], rec2[..., K.R.T], rtol=1e-12)
