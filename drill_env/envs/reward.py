@@ -106,7 +106,6 @@ def reward_terms(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarray]:
     its :func:`reward_contributions` entry times its signed weight.
     """
     c = reward_contributions(stats, cfg)
-    assert list(c)[-1] == "failure"
     w = cfg.reward_weights
     err = np.asarray(stats["error"], dtype=float) != 0
     # one array of all terms (NaN or inf count 0, errors 0 but for failure), then signed weights
@@ -114,7 +113,8 @@ def reward_terms(stats: dict[str, Any], cfg: Any) -> dict[str, np.ndarray]:
     v = np.stack(vals if all(x.shape == vals[0].shape for x in vals) else np.broadcast_arrays(*vals))
     v = np.where(np.isfinite(v), v, 0.0)
     if err.any():
-        v[:-1] = np.where(err, 0.0, v[:-1])
+        masked = np.array([k != "failure" for k in c])
+        v[masked] = np.where(err, 0.0, v[masked])
     signed = np.array([w[k] if k == "rop" else -w[k] for k in c])
     v = signed.reshape((-1,) + (1,) * (v.ndim - 1)) * v
     return dict(zip(c, v))
