@@ -174,6 +174,35 @@ def run_paper(out: str, quick: bool, dt_s: float, progress: bool) -> dict[str, i
     return results["claim_counts"]
 
 
+def same_setting_notes(specs: Sequence[Any]) -> list[str]:
+    """A note for each constant-setpoint policy that runs the same setting as an earlier one (the
+    same setpoints and env keywords, ``top_drive_mode`` "pi" read as its alias "soft"): their
+    rows are the same runs under two names."""
+    from .heuristics import ConstantSetpoints
+
+    def key(spec: Any) -> tuple | None:
+        pol = spec.policy
+        if type(pol) is not ConstantSetpoints:
+            return None
+        kw = dict(spec.env_kwargs)
+        if kw.get("top_drive_mode") == "pi":
+            kw["top_drive_mode"] = "soft"
+        return pol.table_speed_rad_s, pol.wob_n, tuple(sorted(kw.items()))
+
+    seen: dict[tuple, str] = {}
+    notes = []
+    for spec in specs:
+        k = key(spec)
+        if k is None:
+            continue
+        if k in seen:
+            notes.append(f"`{spec.name}` is the same setting as `{seen[k]}` (the same setpoints and top drive): "
+                         "their rows are the same runs under two names.")
+        else:
+            seen[k] = spec.name
+    return notes
+
+
 def run_policies(out: str, models: Sequence[str], episodes: int, seed: int, env_kwargs: dict, progress: bool,
                  quick: bool, best: bool = False) -> dict:
     """Run the policy comparison into ``out``; return the results dict."""
@@ -192,6 +221,7 @@ def run_policies(out: str, models: Sequence[str], episodes: int, seed: int, env_
              "action box (7 pi/3 rad/s, 70 kN) with the PI top drive (`top_drive_mode='pi'`, docs/model.md Eq. M14) "
              "instead of the paper's ideal rotary table."]
     specs += bl.tuned_specs()
+    notes += same_setting_notes(specs)
     if models:
         set_torch_threads()
         from .sb3 import SB3Policy

@@ -80,3 +80,16 @@ def test_legacy_mode_flags_select_the_subcommand():
     assert reports._legacy(["--paper", "--quick"]) == ["paper", "--quick"]
     assert reports._legacy(["--out", "x", "--policies"]) == ["policies", "--out", "x"]
     assert reports._legacy(["paper", "--quick"]) == ["paper", "--quick"]
+
+
+def test_same_setting_notes_name_policies_that_run_one_setting_twice():
+    """The report says when two constant-setpoint rows are the same runs ("pi" is "soft")."""
+    from agents.controllers import StartupRule
+
+    specs = [ev.PolicySpec(ConstantSetpoints(7.0, 70e3, "a"), {"top_drive_mode": "pi"}),
+             ev.PolicySpec(ConstantSetpoints(7.0, 60e3, "b"), {"top_drive_mode": "soft"}),
+             ev.PolicySpec(ConstantSetpoints(7.0, 70e3, "c"), {"top_drive_mode": "stiff"}),
+             ev.PolicySpec(StartupRule()),
+             ev.PolicySpec(ConstantSetpoints(7.0, 70e3, "d"), {"top_drive_mode": "soft"})]
+    notes = reports.same_setting_notes(specs)
+    assert len(notes) == 1 and notes[0].startswith("`d` is the same setting as `a`")
