@@ -433,13 +433,16 @@ class ModelParams:
         ``p.with_(length_m=6000, blades=3)`` changes ``string.length_m`` and ``rock.blades``.
         Unknown names raise ``ValueError``.
         """
-        groups = {"rock": {}, "string": {}, "mud": {}, "top_drive": {}}
-        owners = {f.name: g for g in groups for f in fields(getattr(self, g))}
-        for k, v in changes.items():
-            if k not in owners:
-                raise ValueError(f"unknown model parameter {k!r}; valid names: {sorted(owners)}")
-            groups[owners[k]][k] = v
+        groups = _by_group(changes)
         return ModelParams(**{g: replace(getattr(self, g), **kw) if kw else getattr(self, g) for g, kw in groups.items()})
+
+    @classmethod
+    def from_fields(cls, **values: Any) -> ModelParams:
+        """The defaults (the paper's Table 1) with fields set by name, each group built (and
+        validated) once: ``ModelParams.from_fields(length_m=6000, pipe="5 a", blades=3)`` equals
+        ``ModelParams.paper(6000, "5 a").with_(blades=3)``. Unknown names raise ``ValueError``."""
+        groups = _by_group(values)
+        return cls(**{g: _GROUP_CLASSES[g](**kw) for g, kw in groups.items()})
 
     def derived(self) -> DerivedQuantities:
         """Lumped stiffness, mass, inertia and damping from geometry (docs/model.md Section 3)."""
@@ -522,6 +525,21 @@ UNCERTAIN_PARAMETERS: tuple[str, ...] = (
 name. The sensitivity study varies each by :data:`UNCERTAIN_SPREAD`; the environment draws each
 per scenario within it (docs/model.md Sec. 8, docs/env.md)."""
 
+_GROUP_CLASSES: dict[str, type] = {"rock": RockBitParams, "string": StringParams, "mud": MudParams, "top_drive": TopDriveParams}
+_OWNER = {f.name: g for g, c in _GROUP_CLASSES.items() for f in fields(c)}
+"""The group (``ModelParams`` attribute) of each parameter field name."""
+
+
+def _by_group(values: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Parameter values by field name, sorted into their groups; unknown names raise ``ValueError``."""
+    groups: dict[str, dict[str, Any]] = {g: {} for g in _GROUP_CLASSES}
+    for k, v in values.items():
+        if k not in _OWNER:
+            raise ValueError(f"unknown model parameter {k!r}; valid names: {sorted(_OWNER)}")
+        groups[_OWNER[k]][k] = v
+    return groups
+
+
 UNCERTAIN_SPREAD = 0.3
 """Relative half-width of the documented range of each uncertain parameter: default x (1 +- 0.3)."""
 
@@ -529,12 +547,7 @@ UNCERTAIN_SPREAD = 0.3
 def uncertain_defaults() -> dict[str, float]:
     """Default value of each :data:`UNCERTAIN_PARAMETERS` entry (SI units)."""
     base = ModelParams()
-    groups = (base.rock, base.string, base.mud, base.top_drive)
-    out: dict[str, float] = {}
-    for name in UNCERTAIN_PARAMETERS:
-        owner = next(g for g in groups if name in {f.name for f in fields(g)})
-        out[name] = float(getattr(owner, name))
-    return out
+    return {name: float(getattr(getattr(base, _OWNER[name]), name)) for name in UNCERTAIN_PARAMETERS}
 
 
 def uncertain_ranges(spread: float = UNCERTAIN_SPREAD) -> dict[str, tuple[float, float]]:

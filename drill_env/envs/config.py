@@ -19,11 +19,7 @@ from ..params import (
     UNCERTAIN_PARAMETERS,
     UNCERTAIN_SPREAD,
     ModelParams,
-    MudParams,
     OperatingPoint,
-    RockBitParams,
-    StringParams,
-    TopDriveParams,
     check_range,
     uncertain_defaults,
 )
@@ -388,15 +384,7 @@ class Scenario:
             "wob_rate_n_s": cfg.wob_rate_n_s,
             **extra,
         }
-        # ModelParams.paper(length, pipe).with_(**changes), each group built (and validated) once
-        groups: dict[str, dict[str, Any]] = {"rock": {}, "string": {"length_m": self.length_m, "pipe": self.pipe},
-                                             "mud": {}, "top_drive": {}}
-        for k, v in changes.items():
-            if k not in _PARAM_OWNER:
-                raise ValueError(f"unknown model parameter {k!r}; valid names: {sorted(_PARAM_OWNER)}")
-            groups[_PARAM_OWNER[k]][k] = v
-        return ModelParams(rock=RockBitParams(**groups["rock"]), string=StringParams(**groups["string"]),
-                           mud=MudParams(**groups["mud"]), top_drive=TopDriveParams(**groups["top_drive"]))
+        return ModelParams.from_fields(length_m=self.length_m, pipe=self.pipe, **changes)
 
     def op(self) -> OperatingPoint:
         """Initial setpoints."""
@@ -404,8 +392,6 @@ class Scenario:
 
 
 _SCENARIO_SCALARS = tuple(f.name for f in fields(Scenario) if f.name not in ("model", "formation"))
-_PARAM_OWNER = {f.name: g for g, cls in (("rock", RockBitParams), ("string", StringParams), ("mud", MudParams),
-                                         ("top_drive", TopDriveParams)) for f in fields(cls)}
 _IMPEDANCE: dict[str, float] = {}
 _UNCERTAIN_DEFAULTS = uncertain_defaults()
 
