@@ -341,6 +341,17 @@ def _breakaway(p, t_str, t_cut, t_fr_static, t_cam):
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
+def _phase_and_contact(p, inv, h, edge, y, nbit, cs, ss):
+    """At the state ``y`` reached by a step: sin and cos of n_bit phi, the undulation slope under
+    the bit and the contact (F, g, u, e') (:func:`_surface`, :func:`_contact`); they serve the
+    next step's start."""
+    sa = math.sin(nbit * y[3])
+    ca = math.cos(nbit * y[3])
+    r, w = _surface(p, h, edge[0], edge[1], edge[2], y[3], sa, ca, cs, ss)
+    return sa, ca, w, _contact(p, y[0], y[1], y[2], r, inv[1])
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _stick_test(y, om0, dirn, armed):
     """Stick detection after a slipping step from bit speed ``om0``: a slip that reaches zero
     speed sticks (phi' set to 0; breakaway is tested at the next step). Returns (state, stuck,
@@ -363,10 +374,10 @@ def _torques_out(p, y, f, g, u, w, stuck, dirn, phimax):
     """End-of-step torques (outputs, N m) from the end-of-step contact: (torque on bit, surface
     (string) torque, profile reaction torque while slipping, cutting new rock?). A stuck bit
     holds the string torque (Eq. M11)."""
-    t_cut, t_fr, t_cam = _torques(p, f, g, u, w, y[4])
     ts = p[P.KTOR] * (y[5] - y[3])
     if stuck:
         return ts, ts, 0.0, False
+    t_cut, t_fr, t_cam = _torques(p, f, g, u, w, y[4])
     sgn = 1.0 if y[4] > 0.0 else (-1.0 if y[4] < 0.0 else dirn)
     tb = sgn * t_fr + t_cam
     cutting = sgn > 0.0 and y[3] >= phimax
@@ -504,28 +515,19 @@ def _advance_one(p_arr, st, h, om_target, wob_target, n_steps, dt, stats, rec, r
                 dirn = brk
         om0 = y[4]
         cut = (not stuck) and (om0 > 0.0 or (om0 == 0.0 and dirn > 0.0)) and y[3] >= phimax - 1e-12
-        y_start = y
+        y_start, sa_start, ca_start = y, sa, ca
         y, w_ax = _rk4(p, inv, h, edge, y, dt, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss, w_s, c_s)
-        sa = math.sin(nbit * y[3])
-        ca = math.cos(nbit * y[3])
-        r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-        c1 = _contact(p, y[0], y[1], y[2], r1, inv[1])
+        sa, ca, w1, c1 = _phase_and_contact(p, inv, h, edge, y, nbit, cs, ss)
         if (c_s[0] > 0.0) != (c1[0] > 0.0):
-            # the contact opened or closed inside the step: redo it in N_SUB sub-steps
+            # the contact opened or closed inside the step: redo it in N_SUB sub-steps, each
+            # starting from the phase and contact at the end of the one before
             h_sub = dt / N_SUB
-            y = y_start
+            y, sa, ca, w1, c1 = y_start, sa_start, ca_start, w_s, c_s
             w_ax = (0.0, 0.0, 0.0, 0.0)
             for _ in range(N_SUB):
-                sa = math.sin(nbit * y[3])
-                ca = math.cos(nbit * y[3])
-                r_k, w_k = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-                c_k = _contact(p, y[0], y[1], y[2], r_k, inv[1])
-                y, w = _rk4(p, inv, h, edge, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss, w_k, c_k)
+                y, w = _rk4(p, inv, h, edge, y, h_sub, stuck, cut, dirn, om_set, wob, sa, ca, cs, ss, w1, c1)
                 w_ax = (w_ax[0] + w[0], w_ax[1] + w[1], w_ax[2] + w[2], w_ax[3] + w[3])
-            sa = math.sin(nbit * y[3])
-            ca = math.cos(nbit * y[3])
-            r1, w1 = _surface(p, h, phimax, sb, edge[2], y[3], sa, ca, cs, ss)
-            c1 = _contact(p, y[0], y[1], y[2], r1, inv[1])
+                sa, ca, w1, c1 = _phase_and_contact(p, inv, h, edge, y, nbit, cs, ss)
         f, g, u = c1[0], c1[1], c1[2]
         w_s, c_s = w1, c1
         t += dt
