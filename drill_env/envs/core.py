@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import kernel as K
-from ..metrics import SECONDS_PER_HOUR, interval_mse, rop_m_h, severity_index
+from ..metrics import interval_mse, rop_m_h, severity_index
 from ..schema import P, S
 from ..simulator import BatchSimulator
 from .config import EnvConfig, Scenario, speed_loop_gains
@@ -90,6 +90,13 @@ _EP_KEYS = (
     "ts_max",
     "x_min",
 )
+
+_EP_SUMS = (("time", K.ST.TIME), ("stuck", K.ST.STUCK_TIME), ("onsets", K.ST.ONSETS), ("bounce", K.ST.BOUNCE_AREA),
+            ("om_int", K.ST.OM_INT), ("f_int", K.ST.F_INT), ("bit_energy", K.ST.BIT_ENERGY))
+_EP_MINS = (("om_min", K.ST.OM_MIN), ("x_min", K.ST.X_MIN))
+_EP_MAXS = (("om_max", K.ST.OM_MAX), ("ts_max", K.ST.TS_MAX))
+"""Episode accumulators (``_EP_KEYS``) and the interval statistic each sums, takes the minimum
+or the maximum of (the rest: hole depths, onset times and the return are kept apart)."""
 
 
 def observation_fields(cfg: EnvConfig) -> tuple[tuple[str, str], ...]:
@@ -214,8 +221,6 @@ class DrillBatch:
         self._dh_plan = ObservationPlan(tuple(rows[j] for j in dh), list(range(len(dh))), cfg)
         self._dh_cols = slice(dh[0], dh[-1] + 1) if dh else slice(0, 0)
         assert len(dh) in (0, N_DOWNHOLE) and dh == list(range(self._dh_cols.start, self._dh_cols.stop))
-        lo, hi = _lo_hi(cfg)
-        self._sp_lo, self._sp_span = lo, hi - lo
         self._next_change = np.full(self.n, math.inf)  # time of each scenario's next formation change, s
         self._base_params: list[Any] = [None] * self.n  # each scenario's parameters at reset (first layer)
         self._reset_derived: list[Any] = [None] * self.n
@@ -399,7 +404,7 @@ class DrillBatch:
         cfg = self.cfg
         live = np.ones(self.n, dtype=bool) if live is None else np.asarray(live, dtype=bool)
         a = np.clip(action, -1.0, 1.0)
-        sp = self._sp_lo + (a[:, :2] + 1.0) * 0.5 * self._sp_span  # action_to_setpoints (a is clipped)
+        sp = self.action_to_setpoints(a)
         sim = self.sim
         self._formation_changes()
         if self.action_dim == 3:
@@ -431,32 +436,19 @@ class DrillBatch:
         ok = ~err
         t_end = self.steps * cfg.control_interval_s
         e["surf_start"] = np.where(np.isnan(e["surf_start"]), st[:, K.ST.SURF_START], e["surf_start"])
-        if ok.all():  # the common case: the same sums without the masks
-            e["surf_end"] = st[:, K.ST.SURF_END].copy()
-            e["time"] += st[:, K.ST.TIME]
-            e["stuck"] += st[:, K.ST.STUCK_TIME]
-            e["onsets"] += onsets
-            e["bounce"] += st[:, K.ST.BOUNCE_AREA]
-            e["om_int"] += st[:, K.ST.OM_INT]
-            e["om_min"] = np.minimum(e["om_min"], st[:, K.ST.OM_MIN])
-            e["om_max"] = np.maximum(e["om_max"], st[:, K.ST.OM_MAX])
-            e["x_min"] = np.minimum(e["x_min"], st[:, K.ST.X_MIN])
-            e["f_int"] += st[:, K.ST.F_INT]
-            e["bit_energy"] += st[:, K.ST.BIT_ENERGY]
-            e["ts_max"] = np.maximum(e["ts_max"], st[:, K.ST.TS_MAX])
-        else:
-            e["surf_end"] = np.where(ok, st[:, K.ST.SURF_END], e["surf_end"])
-            e["time"] += np.where(ok, st[:, K.ST.TIME], 0.0)
-            e["stuck"] += np.where(ok, st[:, K.ST.STUCK_TIME], 0.0)
-            e["onsets"] += np.where(ok, onsets, 0.0)
-            e["bounce"] += np.where(ok, st[:, K.ST.BOUNCE_AREA], 0.0)
-            e["om_int"] += np.where(ok, st[:, K.ST.OM_INT], 0.0)
-            e["om_min"] = np.where(ok, np.minimum(e["om_min"], st[:, K.ST.OM_MIN]), e["om_min"])
-            e["om_max"] = np.where(ok, np.maximum(e["om_max"], st[:, K.ST.OM_MAX]), e["om_max"])
-            e["x_min"] = np.where(ok, np.minimum(e["x_min"], st[:, K.ST.X_MIN]), e["x_min"])
-            e["f_int"] += np.where(ok, st[:, K.ST.F_INT], 0.0)
-            e["bit_energy"] += np.where(ok, st[:, K.ST.BIT_ENERGY], 0.0)
-            e["ts_max"] = np.where(ok, np.maximum(e["ts_max"], st[:, K.ST.TS_MAX]), e["ts_max"])
+        all_ok = bool(ok.all())
+
+        def keep(new: np.ndarray, old: Any) -> np.ndarray:
+            """``new``, but ``old`` where the interval ended in a simulation error."""
+            return new if all_ok else np.where(ok, new, old)
+
+        e["surf_end"] = keep(st[:, K.ST.SURF_END].copy(), e["surf_end"])
+        for key, col in _EP_SUMS:
+            e[key] += keep(st[:, col], 0.0)
+        for key, col in _EP_MINS:
+            e[key] = keep(np.minimum(e[key], st[:, col]), e[key])
+        for key, col in _EP_MAXS:
+            e[key] = keep(np.maximum(e[key], st[:, col]), e[key])
         has_onset = ok & (onsets > 0)
         e["t_first_onset"] = np.where(has_onset & np.isnan(e["t_first_onset"]), t_end, e["t_first_onset"])
         # the first onset of an interval sits in the interval; count all but one toward the span
@@ -501,10 +493,7 @@ class DrillBatch:
             freq = np.where((n_on >= 2) & (span > 0), (n_on - 1) / np.where(span > 0, span, 1.0), 0.0)
             om_mean = e["om_int"] / t
             ssi = severity_index(e["om_max"], e["om_min"], om_mean)
-            drilled = e["surf_end"] - e["surf_start"]
-            if not np.isfinite(drilled).all():
-                drilled = np.nan_to_num(drilled)
-            rop_m_s = drilled / t
+            drilled = np.nan_to_num(e["surf_end"] - e["surf_start"])
             mse = interval_mse(e["f_int"], e["bit_energy"], drilled, t, self.bit_area)
         has = e["time"] > 0
         return {
@@ -513,7 +502,7 @@ class DrillBatch:
             "stuck_fraction": np.where(has, e["stuck"] / t, 0.0),
             "stick_onsets": n_on.astype(np.int64),
             "bounce_area_m_s": e["bounce"].copy(),
-            "rop_m_h": np.where(has, rop_m_s * SECONDS_PER_HOUR, 0.0),
+            "rop_m_h": np.where(has, rop_m_h(drilled, t), 0.0),
             "mse_pa": np.where(has, mse, math.inf),
             "mean_bit_speed_rad_s": np.where(has, om_mean, 0.0),
             "drilled_m": drilled,
