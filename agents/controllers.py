@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from drill_env.envs.config import EnvConfig
-from drill_env.envs.core import TORQUE_SCALE_N_M
+from drill_env.envs.observations import observation_rows, resolve_scale
 
 from .base import SetpointMap, obs_index
 
@@ -167,8 +167,8 @@ class SoftTorque:
 
     Here it is a setpoint policy on the env's own top drive (its stiff PI speed loop, so
     kernel and simulator stay as they are). At every control interval it reads the interval's
-    mean surface torque ``T`` (observation ``surface_torque_mean``, N m = value x
-    :data:`drill_env.envs.core.TORQUE_SCALE_N_M`), its high-pass part ``d = T - m`` against
+    mean surface torque ``T`` (observation ``surface_torque_mean`` times its scale in the
+    observation table, N m), its high-pass part ``d = T - m`` against
     the running mean ``m`` of the previous intervals (exponential, time constant
     ``filter_steps`` intervals: ``m <- m + d / filter_steps`` after the command), and commands::
 
@@ -214,6 +214,8 @@ class SoftTorque:
         mode = config.observation_mode
         self._i_mean = obs_index(mode, "surface_torque_mean")
         self._i_time = obs_index(mode, "time_fraction")
+        row = next(o for o in observation_rows(mode) if o.name == "surface_torque_mean")
+        self._torque_scale = float(resolve_scale(row, config))
         self._running = np.zeros(n_envs)
 
     def speed_command(self, torque_n_m: np.ndarray, new_episode: np.ndarray) -> np.ndarray:
@@ -230,5 +232,5 @@ class SoftTorque:
             raise RuntimeError(f"{self.name}: call reset(n_envs, config) before act()")
         obs = np.asarray(obs, dtype=float)
         new_episode = obs[:, self._i_time] <= 0.0
-        speed = self.speed_command(obs[:, self._i_mean] * TORQUE_SCALE_N_M, new_episode)
+        speed = self.speed_command(obs[:, self._i_mean] * self._torque_scale, new_episode)
         return self._map.to_action(speed, np.full(obs.shape[0], self.wob_n))
