@@ -27,6 +27,7 @@ import drill_env  # noqa: F401  (registers DrillString-v0)
 from drill_env.envs.config import PAPER_CASES
 from drill_env.envs.wrappers import RecordTrajectory
 from drill_env.io import write_text_atomic
+from drill_env.params import RPM
 from drill_env.plots import save_figure
 
 from .base import Policy
@@ -396,7 +397,7 @@ def _trajectory_figure(trajs: dict[str, drill_env.Trajectory], path: str, title:
     return save_figure(fig, path)
 
 
-RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
+RAD_S_TO_RPM = 1.0 / RPM
 """rad/s -> rpm (speed axes of the figures are in rpm)."""
 
 PARETO_KEYS: tuple[str, ...] = ("rop_m_h", "stuck_fraction", "bounce_area_m_s")

@@ -7,7 +7,6 @@ grids whose numbers are not the report's).
 
 from __future__ import annotations
 
-import math
 import os
 from typing import Any
 
@@ -16,6 +15,7 @@ import numpy as np
 from .. import dynamics as D
 from .. import linear_stability as LS
 from .. import plots
+from ..params import RPM
 from .figures import register_figures
 from .render import ReportSection, register_section
 from .studies import PaperRun, StudyConfig, register_study
@@ -49,7 +49,7 @@ def stability_figure(run: PaperRun, out: str) -> dict[str, str]:
     m = run.results.get("dynamics", {}).get("stability_map")
     if not m:
         return {}
-    rpm = np.array(m["speeds_rad_s"]) * 60 / (2 * math.pi)
+    rpm = np.array(m["speeds_rad_s"]) / RPM
     wob = np.array(m["wobs_n"]) / 1e3
     fig = plots._new(4.0 * len(m["maps"]), 3.6)
     axes = fig.subplots(1, len(m["maps"]), squeeze=False)[0]
@@ -67,10 +67,10 @@ def stability_figure(run: PaperRun, out: str) -> dict[str, str]:
                     if x["length_m"] == mp["length_m"]), None)
         if lin is not None:
             top = float(rpm.max()) + 3.0
-            ax_c = [np.nan if c is None else c * 60 / (2 * math.pi) for c in lin["axial_critical_speed_rad_s"]]
+            ax_c = [np.nan if c is None else c / RPM for c in lin["axial_critical_speed_rad_s"]]
             ax.plot(ax_c, wob, "--", color="orange", lw=1.5, label="linear: axial branch stable above")
             some = [i for i, c in enumerate(lin["critical_speed_rad_s"]) if c is not None]
-            ax.scatter([lin["critical_speed_rad_s"][i] * 60 / (2 * math.pi) for i in some], wob[some], marker="D",
+            ax.scatter([lin["critical_speed_rad_s"][i] / RPM for i in some], wob[some], marker="D",
                        color="w", s=22, label="linear: all roots stable above")
             none = [i for i, c in enumerate(lin["critical_speed_rad_s"]) if c is None]
             ax.scatter([top] * len(none), wob[none], marker=">", color="w", s=30,
@@ -87,7 +87,7 @@ def stability_figure(run: PaperRun, out: str) -> dict[str, str]:
 
 
 def _rpm(om: float) -> str:
-    return f"{om * 60 / (2 * math.pi):.0f}"
+    return f"{om / RPM:.0f}"
 
 
 @register_section
