@@ -20,7 +20,7 @@ from .. import kernel as K
 from ..metrics import interval_mse, rop_m_h, severity_index
 from ..schema import P, S
 from ..simulator import BatchSimulator
-from .config import EnvConfig, Scenario, speed_loop_gains
+from .config import OBSERVATION_MODES, EnvConfig, Scenario, speed_loop_gains
 from .observations import (
     AGE_SCALE_S,
     FORCE_SCALE_N,
@@ -40,7 +40,6 @@ __all__ = ["DrillBatch", "OBSERVATION_FIELDS", "REWARD_TERMS", "SENSOR_NOISE", "
            "FORCE_SCALE_N", "LENGTH_SCALE_M", "AGE_SCALE_S", "OBS_BOUND", "action_to_setpoints", "setpoints_to_action",
            "observation_fields"]
 
-OBSERVATION_MODES = ("surface", "downhole", "downhole_ideal")
 OBSERVATION_FIELDS: dict[str, tuple[tuple[str, str], ...]] = {
     mode: tuple((o.name, f"{o.doc} ({o.scale_doc})") for o in observation_rows(mode)) for mode in OBSERVATION_MODES}
 """Observation fields (name, meaning and scaling) per observation mode, in vector order
