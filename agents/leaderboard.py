@@ -16,7 +16,8 @@ On one named task (:mod:`drill_env.envs.tasks`), with the task's frozen keywords
    sample budget where known: a run folder's trained steps, a tuned rule's tuning grid),
    wall clock, the mean, IQM and worst-decile mean (CVaR 10 %) return with seeded 95 %
    stratified-bootstrap intervals (:mod:`agents.stats`), the normalised score (0 = the best
-   rule of the row's rig chosen on validation, 1 = that rig's per-scenario oracle) and the
+   rule of the row's rig chosen on validation, 1 = that rig's hindsight ceiling: per scenario the
+   best of its best-constant oracle and its rules, :func:`agents.scoring.hindsight_ceiling`) and the
    paired mean difference to that best rule on the same scenarios.
 
 It writes ``FILE`` (JSON, schema :data:`SCHEMA`) and a Markdown table beside it (``FILE`` with
@@ -286,7 +287,8 @@ def build_leaderboard(task: TaskSpec, env_kwargs: Mapping[str, Any], entries: Se
                                                  ("cvar10", f"worst-decile mean (CVaR {CVAR_FRACTION:.0%})"))},
             "bootstrap": {"scheme": "stratified (scenarios, then runs within them), percentile", "reps": int(reps),
                           "seed": int(bootstrap_seed), "confidence": CONFIDENCE},
-            "normalised": "(mean - best rule of the rig) / (per-scenario oracle of the rig - best rule), mean returns",
+            "normalised": ("(mean - best rule of the rig) / (hindsight ceiling of the rig - best rule), mean returns; "
+                           "hindsight ceiling: per scenario, the best of the rig's best-constant oracle and its rules"),
             "paired": "mean of the per-scenario difference to the best rule of the row's rig, same scenarios",
         },
         "best_rule": dict(ci["strongest_rule"]), "oracle": dict(ci["oracle"]),
@@ -331,7 +333,8 @@ def markdown(data: Mapping[str, Any]) -> str:
               f"{v['first_seed'] + v['n'] - 1}), never on the test scenarios: "
               + ", ".join(f"{rig}: `{r}`" for rig, r in data["best_rule"].items()) + ". Intervals: seeded stratified "
               f"bootstrap, {p['bootstrap']['reps']} replications, seed {p['bootstrap']['seed']}. Normalised score: 0 = the "
-              "rig's best rule, 1 = the rig's per-scenario best-constant oracle (an ORACLE: it sees the scenario). Paired "
+              "rig's best rule, 1 = the rig's hindsight ceiling: per scenario, the best of its best-constant oracle and "
+              "its rules (it sees the scenario; the oracle rows are ORACLES too). Paired "
               "differences: per scenario, same scenarios, same rig. Sample budget: env steps a run was trained on (its run "
               "folder) or a rule was tuned on; wall clock: this evaluation's.", "",
               "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

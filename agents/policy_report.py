@@ -105,8 +105,8 @@ def _protocol_lines(ci: Mapping[str, Any], specs: Sequence[PolicySpec], selectio
     return ["", "Intervals: seeded stratified bootstrap (rliable's scheme, agents/stats.py) over the scenarios and, "
             f"within them, over the runs of an agent. Pooled runs (training seeds): {pooled}; a rule is one run. "
             "CVaR 10 %: the mean of the worst tenth of the episodes. " + chosen + " Paired differences are per scenario, "
-            "on the same scenarios and the same rig. Normalised score: 0 = the rig's strongest rule, 1 = the rig's "
-            "per-scenario oracle (mean return).", ""]
+            "on the same scenarios and the same rig. Normalised score (mean return): 0 = the rig's strongest rule, "
+            "1 = the rig's hindsight ceiling (per scenario, the best of its best-constant oracle and its rules).", ""]
 
 
 def _pooled_means(results: Sequence[EpisodeResult], specs: Sequence[PolicySpec], prefix: str,

@@ -10,7 +10,8 @@ scores on the test scenarios.
 * Scores: the mean, the IQM and the worst-decile mean (CVaR 10 %) of the return, each with its
   seeded 95 % stratified-bootstrap interval (:mod:`agents.stats`); the paired mean difference
   to the rig's strongest rule on the same scenarios; the normalised score
-  (:func:`agents.stats.normalised_score`: 0 = that rule, 1 = the rig's per-scenario oracle).
+  (:func:`agents.stats.normalised_score`: 0 = that rule, 1 = the rig's hindsight ceiling,
+  :func:`hindsight_ceiling`: per scenario the best of its best-constant oracle and its rules).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from .episodes import METRICS, EpisodeResult, PolicySpec, policy_kind, rig_of
 from .seeds import check_seeds
 
 __all__ = ["VALIDATION_SCENARIOS", "SELECTION_STATISTIC", "RuleSelection", "summarize", "return_matrix",
-           "select_strongest_rules", "return_intervals", "verdict_sentences", "best_non_oracle"]
+           "select_strongest_rules", "hindsight_ceiling", "return_intervals", "verdict_sentences", "best_non_oracle"]
 
 VALIDATION_SCENARIOS = 16
 """Validation scenarios (seeds :data:`agents.seeds.VALIDATION_SEED` + i) on which the strongest rule is chosen."""
@@ -149,6 +150,27 @@ def _oracles(aggs: Mapping[str, Mapping[str, Any]], kinds: Mapping[str, str], ri
     return out
 
 
+def hindsight_ceiling(mats: Mapping[str, np.ndarray], kinds: Mapping[str, str], rigs: Mapping[str, str],
+                      rig: str) -> np.ndarray:
+    """The normalised score's 1 on ``rig``: per scenario, the best mean return of the rig's
+    oracles and rules, ``(1, scenarios)``.
+
+    A hindsight choice among fixed policies, scenario by scenario: the best constant setpoints
+    (the best-constant oracle) or the best of the rig's rules, whichever scores higher there.
+    No driller can make it (it sees the scenario), and it is never below the rule chosen on
+    validation seeds, so the scale ``ceiling - best rule`` is positive wherever the rules
+    differ. With the best-constant oracle alone it was not: on the stiff rig the tuned
+    soft-torque rule beats every constant on average (issue 16).
+
+    Raises:
+        ValueError: the rig has no oracle among ``mats``.
+    """
+    members = [g for g in mats if rigs[g] == rig and kinds[g] in ("oracle", "rule")]
+    if not any(kinds[g] == "oracle" for g in members):
+        raise ValueError(f"hindsight_ceiling: the {rig} rig has no oracle")
+    return np.max(np.vstack([mats[g].mean(axis=0) for g in members]), axis=0, keepdims=True)
+
+
 def return_intervals(results: Sequence[EpisodeResult], specs: Sequence[PolicySpec], env_kwargs: Mapping[str, Any] | None = None,
                      selection: RuleSelection | None = None, prefix: str = _RANDOM, seed: int = 0) -> dict[str, Any]:
     """The scores of the scenarios named ``<prefix><i>`` (default: the seeded random scenarios).
@@ -160,7 +182,8 @@ def return_intervals(results: Sequence[EpisodeResult], specs: Sequence[PolicySpe
     ``oracle`` (rig -> oracle), ``paired_vs_strongest`` (learned group -> paired mean
     difference to its rig's strongest rule), ``paired_vs_rules`` (learned group -> rule of its
     rig -> paired mean difference) and ``normalised`` (group -> normalised mean return on its
-    rig with its interval, :func:`agents.stats.normalised_interval`; NaN without a scale).
+    rig with its interval, :func:`agents.stats.normalised_interval`: 0 = the strongest rule, 1 =
+    :func:`hindsight_ceiling`; NaN without a scale).
     Without a ``selection`` there is no strongest rule: nothing is chosen on these results.
     """
     from .stats import aggregates, normalised_interval, paired_difference
@@ -182,7 +205,8 @@ def return_intervals(results: Sequence[EpisodeResult], specs: Sequence[PolicySpe
     vs_rules = {g: {r: paired_difference(mats[g], mats[r], seed=seed) for r in mats if kinds[r] == "rule" and rigs[r] == rigs[g]}
                 for g in learned}
     paired = {g: vs_rules[g][strongest[rigs[g]]] for g in learned if rigs[g] in strongest}
-    normalised = {g: normalised_interval(mats[g], mats[strongest[rigs[g]]], mats[oracles[rigs[g]]], seed=seed)
+    ceilings = {r: hindsight_ceiling(mats, kinds, rigs, r) for r in oracles}
+    normalised = {g: normalised_interval(mats[g], mats[strongest[rigs[g]]], ceilings[rigs[g]], seed=seed)
                   for g in mats if rigs[g] in strongest and rigs[g] in oracles}
     return {"aggregates": aggs, "rig": {g: rigs[g] for g in mats}, "kind": {g: kinds[g] for g in mats},
             "strongest_rule": strongest, "oracle": oracles, "paired_vs_strongest": paired, "paired_vs_rules": vs_rules,

@@ -181,7 +181,7 @@ def paired_difference(a: np.ndarray, b: np.ndarray, statistic: str = "mean", rep
 
 def normalised_score(score: float, rule: float, oracle: float) -> float:
     """``(score - rule) / (oracle - rule)``: 0 at the best rule chosen on validation seeds, 1 at
-    the per-scenario oracle (any one aggregate, e.g. the mean return, of the three on one task's
+    the per-scenario ceiling (:func:`agents.scoring.hindsight_ceiling`; any one aggregate, e.g. the mean return, of the three on one task's
     test scenarios). NaN where the oracle does not score above the rule (the scale is undefined).
 
     Raises:

@@ -307,3 +307,23 @@ def test_readme_results_are_generated_from_the_committed_leaderboards():
         assert data["schema"] == L.SCHEMA and not data["quick"] and data["protocol"]["episodes"] >= L.DEFAULT_EPISODES
         assert (R.ROOT / path).with_suffix(".md").read_text() == L.markdown(data)
         assert any(r["kind"] == "learned" and r["paired_to_rules"] for r in data["rows"])
+
+
+def test_normalised_score_ceiling_is_the_per_scenario_best_of_oracle_and_rules():
+    """1 = per scenario the best of the rig's oracle and rules: a rule that beats the oracle on
+    one scenario raises the ceiling there, so the scale is positive even where the oracle's mean
+    is below the best rule's (the stiff rig's case)."""
+    a, b = PolicySpec(_Rule("A")), PolicySpec(_Rule("B"))
+    agent, oracle = PolicySpec(_Agent("agent")), PolicySpec(_Oracle("oracle"))
+    selection = select_strongest_rules(_episodes("A", VALIDATION_SEED, [10, 12, 11]) + _episodes("B", VALIDATION_SEED, [0, 1, 2]),
+                                       [a, b])
+    test = (_episodes("A", TEST_SEED, [6, 6, 6]) + _episodes("B", TEST_SEED, [0, 9, 0])
+            + _episodes("agent", TEST_SEED, [7, 7, 7]) + _episodes("oracle", TEST_SEED, [4, 4, 8]))
+    entries = [L.Entry("A", [a], [0]), L.Entry("B", [b], [0]), L.Entry("agent", [agent], [1]), L.Entry("oracle", [oracle], [])]
+    data = L.build_leaderboard(get_task("DrillString-v0"), {}, entries, test, selection, [TEST_SEED + i for i in range(3)],
+                               reps=200)
+    rows = {r["policy"]: r for r in data["rows"]}
+    # ceiling per scenario: max(6, 0, 4), max(6, 9, 4), max(6, 0, 8) = 6, 9, 8 -> mean 23/3; best rule A: mean 6
+    assert rows["agent"]["normalised"]["estimate"] == pytest.approx((7 - 6) / (23 / 3 - 6))
+    assert rows["oracle"]["normalised"]["estimate"] == pytest.approx((16 / 3 - 6) / (23 / 3 - 6))
+    assert rows["A"]["normalised"]["estimate"] == pytest.approx(0.0)
