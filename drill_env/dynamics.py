@@ -75,11 +75,29 @@ def map_config(quick: bool = False) -> MapConfig:
 
 def _late_stats(params: Sequence[ModelParams], ops: Sequence[OperatingPoint], duration_s: float, start: str,
                 perturb: dict[str, float] | None = None) -> np.ndarray:
-    """Interval statistics (``schema.ST``) of the second half of each run, shape (n, N_STATS)."""
+    """Interval statistics (``schema.ST``) of the second half of each run, shape (n, N_STATS).
+    Runs the distributed string (:class:`~drill_env.distributed.DistributedSimulator`, each scenario
+    at its own CFL step) where ``params[0].string.string_model`` is ``"distributed"``."""
+    if params and params[0].string.string_model == "distributed":
+        return _late_stats_distributed(params, ops, duration_s, start, perturb)
     sim = BatchSimulator(params, ops, start=start, perturb=perturb)
     n = int(round(duration_s / sim.dt_s))
     sim.advance(n // 2)
     sim.advance(n - n // 2)
+    return sim.stats.copy()
+
+
+def _late_stats_distributed(params: Sequence[ModelParams], ops: Sequence[OperatingPoint], duration_s: float,
+                            start: str, perturb: dict[str, float] | None = None) -> np.ndarray:
+    """:func:`_late_stats` on the distributed string: each scenario advanced to duration_s / 2, the
+    statistics reset, then to duration_s (s), in its own step (``DistributedSimulator.steps_to``)."""
+    from .distributed import DistributedSimulator
+
+    if any(p.string.string_model != "distributed" for p in params):
+        raise ValueError("a stability-map batch must be all lumped or all distributed")
+    sim = DistributedSimulator(params, ops, start=start, perturb=perturb)
+    sim.advance(sim.steps_to(duration_s / 2))
+    sim.advance(sim.steps_to(duration_s))
     return sim.stats.copy()
 
 
@@ -98,7 +116,8 @@ def _rop_mse(st: np.ndarray, params: Sequence[ModelParams]) -> tuple[np.ndarray,
 def stability_map(cfg: MapConfig, fields: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Stuck and bounce fractions (second half of each run) on the (speed, WOB) grid at each
     length, from rest and from steady drilling with a :data:`KICK_RAD` twist kick. ``fields``:
-    parameters other than the length, by :meth:`ModelParams.with_` name (default: the paper's).
+    parameters other than the length, by :meth:`ModelParams.with_` name (default: the paper's;
+    ``{"string_model": "distributed"}`` maps the distributed string, docs/model.md Section 13).
 
     Returns ``{"lengths_m", "speeds_rad_s", "wobs_n", "duration_s", "maps": [{length_m,
     stuck_rest, stuck_steady, bounce_rest, bounce_steady (lists [speed][wob]),
@@ -130,7 +149,8 @@ def stability_map(cfg: MapConfig, fields: Mapping[str, Any] | None = None) -> di
         })
     agree = float(np.mean(np.abs(rest[0] - steady[0]) <= 0.1))
     return {"lengths_m": list(cfg.lengths_m), "speeds_rad_s": list(cfg.speeds_rad_s), "wobs_n": list(cfg.wobs_n),
-            "duration_s": cfg.duration_s, "kick_rad": KICK_RAD, "maps": maps, "agreement": agree}
+            "duration_s": cfg.duration_s, "kick_rad": KICK_RAD, "maps": maps, "agreement": agree,
+            "string_model": params[0].string.string_model}
 
 
 COST_CASES: tuple[tuple[float, float, float], ...] = (

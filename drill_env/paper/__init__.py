@@ -20,6 +20,8 @@ files). The package, along its seams:
   :func:`register_section`);
 * :mod:`~drill_env.paper.profile_reading`: the bounce claims under both readings of Eq. 4
   (regenerated profile, D16, and the profile a fixed forcing), an extra study and section;
+* :mod:`~drill_env.paper.distributed_study` and :mod:`~drill_env.paper.distributed_section`: the
+  distributed string model's map, field targets and transfer (issue 15), an extra study and section;
 * :mod:`~drill_env.paper.figures`: the paper's own numbers as figure overlays
   (:func:`paper_points`) and :func:`draw_figures`.
 
@@ -30,6 +32,8 @@ from __future__ import annotations
 
 from ..io import write_text_atomic
 from . import (
+    distributed_section,  # noqa: F401  (registers the distributed-model section)
+    distributed_study,  # noqa: F401  (registers the distributed-model study: committed map, live check, transfer)
     dynamics_sections,  # noqa: F401  (registers the stability map, cost and sensitivity sections)
     profile_reading,  # noqa: F401  (registers the bounce claims under both readings of Eq. 4)
 )

@@ -1,0 +1,80 @@
+"""The stability map of the distributed string (``string_model="distributed"``, docs/model.md Section 13)
+beside the lumped model's on the paper report's grid (``dynamics.map_config()``: 1000-7000 m x 10-200 rpm
+x 10-70 kN, 1000 s runs from rest and from a kicked steady start), issue 14's field-response targets
+(``params.FIELD_RESPONSE``; the grid of benchmarks/field_response.py) and the depth-of-cut bound on both
+models (``drill_env.paper.distributed_study.full_study``).
+
+    python benchmarks/stability_map_distributed.py              # writes benchmarks/stability_map_distributed.json and .out.txt
+    python benchmarks/stability_map_distributed.py --from-json  # re-renders the .out.txt from the committed JSON
+
+The paper report's "Distributed string model" section reads the JSON (the full map is too slow for every
+report: about half an hour on 2 cores). The .out.txt is that section as this run renders it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Sequence
+
+from _common import recorded  # noqa: E402  (benchmarks/ is the script's folder)
+
+from drill_env import dynamics as D
+from drill_env.paper import distributed_study as DS
+
+
+def _write(full: dict) -> None:
+    """Write the JSON atomically (after every stage, so that a stopped run keeps what it finished)."""
+    full["written"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    tmp = DS.MAP_JSON.with_suffix(".tmp")
+    tmp.write_text(json.dumps(DS._sanitize(full), indent=1) + "\n")
+    tmp.replace(DS.MAP_JSON)
+
+
+def run_all(t0: float) -> dict:
+    """:func:`drill_env.paper.distributed_study.full_study`, stage by stage, the JSON written after each."""
+    full: dict = {"maps": {}, "field": {}, "depth_of_cut": {}}
+    for model in ("lumped", "distributed"):
+        t = time.perf_counter()
+        full["maps"][model] = D.stability_map(D.map_config(), {"string_model": model})
+        full["maps"][model]["wall_s"] = time.perf_counter() - t
+        print(f"{model} map: {full['maps'][model]['wall_s']:.0f} s", flush=True)
+        _write(full)
+    for model in ("lumped", "distributed"):
+        t = time.perf_counter()
+        full["field"][model] = DS.field_targets(model)
+        full["field"][model]["wall_s"] = time.perf_counter() - t
+        full["depth_of_cut"][model] = DS.depth_of_cut(model)
+        print(f"{model} field targets: {time.perf_counter() - t:.0f} s", flush=True)
+        _write(full)
+    full["wall_s"] = time.perf_counter() - t0
+    _write(full)
+    return full
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--from-json", action="store_true", help="render the committed JSON again, run nothing")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    if args.from_json:
+        full = DS.load_committed()
+        assert full is not None, f"no {DS.MAP_JSON}"
+    else:
+        full = json.loads(json.dumps(DS._sanitize(run_all(t0))))
+    from drill_env.paper.distributed_section import distributed_section  # imported last: the section as it is now
+    results = {"distributed": {"committed": full, "transfer": DS.read_transfer(), "live": None,
+                               "map_json": "benchmarks/stability_map_distributed.json",
+                               "transfer_out": "benchmarks/transfer_distributed.out.txt"}}
+    with recorded(__file__):
+        section = distributed_section(results)
+        assert section is not None
+        print(f"## {section.title}\n\n{section.markdown}\n")
+        print(f"(full study wall time {full['wall_s']:.0f} s: lumped map {full['maps']['lumped']['wall_s']:.0f} s, "
+              f"distributed map {full['maps']['distributed']['wall_s']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
