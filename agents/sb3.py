@@ -37,8 +37,9 @@ from drill_env.envs.config import EnvConfig
 __all__ = ["ALGOS", "DAMAGED_FILE_ERRORS", "ENV_ID", "SUMS_FILE", "BatchedVecEnv", "SB3Policy", "algo_class",
            "damaged_file_message", "read_zoo_yaml", "verify_sums", "write_sums"]
 
-ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg")
-"""Algorithms with hyperparameters in ``hyperparams/`` (SB3 names, lower case)."""
+ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg", "ppo_lstm")
+"""Algorithms with hyperparameters in ``hyperparams/`` (SB3 names, lower case; ``ppo_lstm``: the
+Zoo's name of sb3-contrib's ``RecurrentPPO``)."""
 
 ENV_ID = "DrillString-v0"
 SUMS_FILE = "SHA256SUMS"
@@ -56,13 +57,17 @@ def damaged_file_message(path: str | Path, e: BaseException) -> str:
 
 
 def algo_class(algo: str) -> Any:
-    """The SB3 class for ``algo`` (imports SB3 lazily: it is an optional dependency)."""
+    """The SB3 class for ``algo`` (imports SB3, and sb3-contrib for ``ppo_lstm``, lazily: they are
+    optional dependencies)."""
     import stable_baselines3 as sb3
 
-    table = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3, "a2c": sb3.A2C, "ddpg": sb3.DDPG}
-    if algo not in table:
+    if algo not in ALGOS:
         raise ValueError(f"algo must be one of {list(ALGOS)}, got {algo!r}")
-    return table[algo]
+    if algo == "ppo_lstm":
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3, "a2c": sb3.A2C, "ddpg": sb3.DDPG}[algo]
 
 
 class _ZooLoader(yaml.SafeLoader):
@@ -130,6 +135,11 @@ def verify_sums(run_dir: str | Path, needed: list[Path]) -> bool:
 class SB3Policy:
     """A trained SB3 model as a policy.
 
+    A recurrent model (sb3-contrib's ``RecurrentPPO``, ``ppo_lstm``) keeps its LSTM state per
+    sub-env across the steps of an episode and starts from a zero state at :meth:`reset`, the
+    start of every episode of the evaluation (one state row per sub-env, so a batch of episodes
+    in one ``predict`` call keeps one state each); a memoryless model is called exactly as before.
+
     Args:
         model: an SB3 model (``predict(obs, deterministic=True)``).
         vec_normalize: the run's ``VecNormalize`` (``training=False``), or None if the run did
@@ -148,6 +158,10 @@ class SB3Policy:
         self.name = name
         self.env_kwargs = dict(env_kwargs or {})
         self.description = "a trained Stable-Baselines3 model, deterministic actions."
+        self.recurrent = _is_recurrent(model)
+        """Whether the model has memory (an LSTM state carried from step to step)."""
+        self._state: Any = None
+        self._episode_start: np.ndarray | None = None
 
     @property
     def obs_rms(self) -> Any:
@@ -187,7 +201,9 @@ class SB3Policy:
         return cls(model, vn, name=name or algo, env_kwargs=env_kwargs)
 
     def reset(self, n_envs: int, config: EnvConfig) -> None:
-        """Refuse an env whose observation has another length than the model was trained on."""
+        """Start of an episode in each of ``n_envs`` sub-envs: a recurrent model's state is cleared.
+        Refuses an env whose observation has another length than the model was trained on."""
+        self._state, self._episode_start = None, np.ones(n_envs, dtype=bool)
         expected = self.model.observation_space.shape
         if expected is not None and len(expected) == 1:
             from drill_env.envs.core import OBSERVATION_FIELDS
@@ -200,11 +216,30 @@ class SB3Policy:
                 )
 
     def act(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic actions (n, act_dim) in [-1, 1] for observations (n, obs_dim); a recurrent
+        model steps its state (a batch of another size than the last starts fresh episodes)."""
         obs = np.asarray(obs, dtype=np.float32)
         if self.vec_normalize is not None:
             obs = self.vec_normalize.normalize_obs(obs)
-        action, _ = self.model.predict(np.asarray(obs, dtype=np.float32), deterministic=True)
-        return np.clip(np.asarray(action, dtype=np.float32).reshape(obs.shape[0], -1), -1.0, 1.0)
+        if not self.recurrent:
+            action, _ = self.model.predict(np.asarray(obs, dtype=np.float32), deterministic=True)
+            return np.clip(np.asarray(action, dtype=np.float32).reshape(obs.shape[0], -1), -1.0, 1.0)
+        n = obs.shape[0]
+        if self._episode_start is None or self._episode_start.shape[0] != n:
+            self._state, self._episode_start = None, np.ones(n, dtype=bool)
+        action, self._state = self.model.predict(np.asarray(obs, dtype=np.float32), state=self._state,
+                                                 episode_start=self._episode_start, deterministic=True)
+        self._episode_start = np.zeros(n, dtype=bool)
+        return np.clip(np.asarray(action, dtype=np.float32).reshape(n, -1), -1.0, 1.0)
+
+
+def _is_recurrent(model: Any) -> bool:
+    """Whether ``model`` is a recurrent sb3-contrib model (its policy carries LSTM states)."""
+    try:
+        from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+    except ImportError:  # sb3-contrib is optional: without it no model is recurrent
+        return False
+    return isinstance(getattr(model, "policy", None), RecurrentActorCriticPolicy)
 
 
 def _load_files(algo: str, model_path: Path, vn_path: Path | None) -> tuple[Any, Any]:
