@@ -1,14 +1,13 @@
 """The stability map of the distributed string (``string_model="distributed"``, docs/model.md Section 13)
 beside the lumped model's on the paper report's grid (``dynamics.map_config()``: 1000-7000 m x 10-200 rpm
-x 10-70 kN, 1000 s runs from rest and from a kicked steady start), issue 14's field-response targets
-(``params.FIELD_RESPONSE``; the grid of benchmarks/field_response.py) and the depth-of-cut bound on both
-models (``drill_env.paper.distributed_study.full_study``).
+x 10-70 kN, 1000 s runs from rest and from a kicked steady start; ``drill_env.paper.distributed_study.full_study``).
+The field-response targets on both models: benchmarks/field_response_distributed.py.
 
     python benchmarks/stability_map_distributed.py              # writes benchmarks/stability_map_distributed.json and .out.txt
     python benchmarks/stability_map_distributed.py --from-json  # re-renders the .out.txt from the committed JSON
 
 The paper report's "Distributed string model" section reads the JSON (the full map is too slow for every
-report: about half an hour on 2 cores). The .out.txt is that section as this run renders it.
+report: about half an hour or more on 2 shared cores). The .out.txt is the section's map part as this run renders it.
 """
 
 from __future__ import annotations
@@ -32,24 +31,16 @@ def _write(full: dict) -> None:
     tmp.replace(DS.MAP_JSON)
 
 
-def run_all(t0: float) -> dict:
-    """:func:`drill_env.paper.distributed_study.full_study`, stage by stage, the JSON written after each."""
-    full: dict = {"maps": {}, "field": {}, "depth_of_cut": {}}
+def run_all() -> dict:
+    """The paired full maps (:func:`drill_env.paper.distributed_study.full_study`), map by map, the JSON
+    written after each."""
+    full: dict = {"maps": {}}
     for model in ("lumped", "distributed"):
         t = time.perf_counter()
         full["maps"][model] = D.stability_map(D.map_config(), {"string_model": model})
         full["maps"][model]["wall_s"] = time.perf_counter() - t
         print(f"{model} map: {full['maps'][model]['wall_s']:.0f} s", flush=True)
         _write(full)
-    for model in ("lumped", "distributed"):
-        t = time.perf_counter()
-        full["field"][model] = DS.field_targets(model)
-        full["field"][model]["wall_s"] = time.perf_counter() - t
-        full["depth_of_cut"][model] = DS.depth_of_cut(model)
-        print(f"{model} field targets: {time.perf_counter() - t:.0f} s", flush=True)
-        _write(full)
-    full["wall_s"] = time.perf_counter() - t0
-    _write(full)
     return full
 
 
@@ -57,21 +48,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--from-json", action="store_true", help="render the committed JSON again, run nothing")
     args = ap.parse_args(argv)
-    t0 = time.perf_counter()
     if args.from_json:
         full = DS.load_committed()
         assert full is not None, f"no {DS.MAP_JSON}"
     else:
-        full = json.loads(json.dumps(DS._sanitize(run_all(t0))))
-    from drill_env.paper.distributed_section import distributed_section  # imported last: the section as it is now
-    results = {"distributed": {"committed": full, "transfer": DS.read_transfer(), "live": None,
-                               "map_json": "benchmarks/stability_map_distributed.json",
-                               "transfer_out": "benchmarks/transfer_distributed.out.txt"}}
+        full = json.loads(json.dumps(DS._sanitize(run_all())))
+    from drill_env.paper.distributed_section import map_lines  # imported last: the section as it is now
     with recorded(__file__):
-        section = distributed_section(results)
-        assert section is not None
-        print(f"## {section.title}\n\n{section.markdown}\n")
-        print(f"(full study wall time {full['wall_s']:.0f} s: lumped map {full['maps']['lumped']['wall_s']:.0f} s, "
+        print("\n".join(map_lines(full["maps"])))
+        print(f"\n(wall time: lumped map {full['maps']['lumped']['wall_s']:.0f} s, "
               f"distributed map {full['maps']['distributed']['wall_s']:.0f} s)")
     return 0
 

@@ -17,7 +17,7 @@ from . import dynamics_sections  # noqa: F401  (registers the lumped map's secti
 from .distributed_study import critical_rpm
 from .render import ReportSection, register_section
 
-__all__ = ["distributed_section", "paired_rows", "field_lines", "transfer_lines", "TRANSFER_COLUMNS"]
+__all__ = ["distributed_section", "paired_rows", "map_lines", "field_lines", "doc_lines", "transfer_lines", "TRANSFER_COLUMNS"]
 
 TRANSFER_COLUMNS = ("return", "stuck", "bounce m s")
 """The transfer metrics shown (labels of ``benchmarks/transfer_distributed.out.txt``)."""
@@ -59,7 +59,7 @@ def _compare(rows: Sequence[dict[str, Any]], start: str) -> str:
     return f"lower at {lo}, equal at {len(rows) - lo - hi}, higher at {hi} of {len(rows)} (length, WOB) points"
 
 
-def _map_lines(maps: dict[str, Any]) -> list[str]:
+def map_lines(maps: dict[str, Any]) -> list[str]:
     """The paired full map: agreement of the starts, the largest stuck fractions and the paired table."""
     lm, dm = maps["lumped"], maps["distributed"]
     rows = paired_rows(lm, dm)
@@ -137,7 +137,7 @@ def field_lines(field: dict[str, Any]) -> list[str]:
     return lines
 
 
-def _doc_lines(doc: dict[str, Any]) -> list[str]:
+def doc_lines(doc: dict[str, Any]) -> list[str]:
     """The depth-of-cut check of both models."""
     lines = ["", f"Depth of cut per revolution under the field law in stick-slip ({doc['lumped']['duration_s']:.0f} s from "
              "rest; bound n delta_e; the RGD law, without the exposure, for comparison):", "",
@@ -192,20 +192,25 @@ def distributed_section(results: dict[str, Any]) -> ReportSection | None:
              "along the pipe, the BHA lumped at its bottom, the same bit-rock law and rig) against the lumped two-DOF model. "
              "The full map is expensive (the distributed model runs at a fraction of the lumped one's speed), so this "
              f"section reads the **committed output** `{d['map_json']}` of `python benchmarks/stability_map_distributed.py`"
-             + (f" (written {full['written']}, wall time {full['wall_s']:.0f} s on 2 shared cores)" if full and "wall_s" in full else "")
+             + (f" (written {full['written']})" if full else "")
              + " in every mode, and runs a reduced live check of both models itself.", ""]
     if full and full.get("maps", {}).get("distributed"):
-        lines += _map_lines(full["maps"])
+        lines += map_lines(full["maps"])
     else:
         lines.append(f"(`{d['map_json']}` is missing or incomplete: run the benchmark.)")
     if live:
         lines += _live_lines(live)
-    if full and full.get("field", {}).get("distributed"):
-        lines += ["", "**Issue 14's field-response targets** (`params.FIELD_RESPONSE`, the grid of "
-                  f"benchmarks/field_response.py: {full['field']['lumped']['duration_s']:.0f} s runs, from rest and kicked):", ""]
+    fld = d.get("field")
+    if fld and fld.get("field", {}).get("distributed"):
+        lines += ["", f"**Issue 14's field-response targets** (committed `{d['field_json']}` of "
+                  f"`python benchmarks/field_response_distributed.py`, written {fld['written']}; `params.FIELD_RESPONSE`, "
+                  f"the grid of benchmarks/field_response.py: {fld['field']['lumped']['duration_s']:.0f} s runs, from rest "
+                  "and from the kicked steady start; the target's critical speed is the larger of the two):", ""]
         for model in ("lumped", "distributed"):
-            lines += field_lines(full["field"][model])
-        lines += _doc_lines(full["depth_of_cut"])
+            lines += field_lines(fld["field"][model])
+        lines += doc_lines(fld["depth_of_cut"])
+    else:
+        lines.append(f"\n(`{d.get('field_json')}` is missing: run `python benchmarks/field_response_distributed.py`.)")
     if tr:
         lines += transfer_lines(tr, d["transfer_out"])
     return ReportSection("Distributed string model: stability map, field targets, transfer", "\n".join(lines))

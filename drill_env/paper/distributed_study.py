@@ -28,19 +28,23 @@ from ..params import FIELD_RESPONSE, RPM, ModelParams, OperatingPoint
 from ..simulator import simulate
 from .studies import StudyConfig, register_study
 
-__all__ = ["BENCHMARKS", "MAP_JSON", "TRANSFER_OUT", "LIVE_CONFIG", "FIELD_LENGTHS_M", "FIELD_WOBS_N", "FIELD_RPMS",
-           "FIELD_DURATION_S", "DOC_CASES", "critical_rpm", "field_targets", "depth_of_cut", "paired_maps", "live_check",
-           "full_study", "load_committed", "read_transfer", "distributed_study"]
+__all__ = ["BENCHMARKS", "MAP_JSON", "FIELD_JSON", "TRANSFER_OUT", "LIVE_CONFIG", "FIELD_LENGTHS_M", "FIELD_WOBS_N", "FIELD_RPMS",
+           "FIELD_DURATION_S", "DOC_CASES", "LIVE_QUICK_DURATION_S", "critical_rpm", "field_targets", "depth_of_cut", "paired_maps", "live_check",
+           "full_study", "field_study", "load_committed", "read_transfer", "distributed_study"]
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 """The repository's benchmarks/ folder (the committed outputs)."""
 MAP_JSON = BENCHMARKS / "stability_map_distributed.json"
 """Committed output of ``benchmarks/stability_map_distributed.py`` (:func:`full_study`)."""
+FIELD_JSON = BENCHMARKS / "field_response_distributed.json"
+"""Committed output of ``benchmarks/field_response_distributed.py`` (the field targets, both models)."""
 TRANSFER_OUT = BENCHMARKS / "transfer_distributed.out.txt"
 """Committed output of ``benchmarks/transfer_distributed.py``."""
 
 LIVE_CONFIG = D.MapConfig((1000.0, 7000.0), (20 * RPM, 100 * RPM), (40e3, 70e3), 200.0, True)
 """The report's live reduced check: 2 lengths x 2 speeds x 2 WOB, 200 s runs, both starts, both models."""
+LIVE_QUICK_DURATION_S = 60.0
+"""The live check's run length in ``--quick`` reports, s (the same grid)."""
 
 FIELD_LENGTHS_M = (1000.0, 2500.0, 4000.0, 7000.0)
 """Lengths of the field-response target grid, m (``benchmarks/field_response.py``'s)."""
@@ -136,16 +140,26 @@ def paired_maps(cfg: D.MapConfig) -> dict[str, Any]:
     return out
 
 
-def live_check() -> dict[str, Any]:
-    """The reduced live map of both models (:data:`LIVE_CONFIG`), run by every report."""
-    return paired_maps(LIVE_CONFIG)
+def live_check(quick: bool = False) -> dict[str, Any]:
+    """The reduced live map of both models (:data:`LIVE_CONFIG`; ``quick``: its runs
+    :data:`LIVE_QUICK_DURATION_S` long), run by every report."""
+    cfg = LIVE_CONFIG
+    if quick:
+        cfg = D.MapConfig(cfg.lengths_m, cfg.speeds_rad_s, cfg.wobs_n, LIVE_QUICK_DURATION_S, True)
+    return paired_maps(cfg)
 
 
 def full_study() -> dict[str, Any]:
-    """Everything ``benchmarks/stability_map_distributed.py`` commits (:data:`MAP_JSON`): the paired full
-    maps (``dynamics.map_config()``), the field-response targets and the depth-of-cut check on both
-    models, each with its wall time (s)."""
-    out: dict[str, Any] = {"maps": paired_maps(D.map_config()), "field": {}, "depth_of_cut": {}}
+    """What ``benchmarks/stability_map_distributed.py`` commits (:data:`MAP_JSON`): the paired full maps
+    (``dynamics.map_config()``), each with its wall time (s)."""
+    return {"maps": paired_maps(D.map_config())}
+
+
+def field_study() -> dict[str, Any]:
+    """What ``benchmarks/field_response_distributed.py`` commits (:data:`FIELD_JSON`): the field-response
+    targets (:func:`field_targets`, with its wall time, s) and the depth-of-cut check (:func:`depth_of_cut`)
+    on both models."""
+    out: dict[str, Any] = {"field": {}, "depth_of_cut": {}}
     for model in ("lumped", "distributed"):
         t0 = time.perf_counter()
         out["field"][model] = field_targets(model)
@@ -155,7 +169,7 @@ def full_study() -> dict[str, Any]:
 
 
 def load_committed(path: Path = MAP_JSON) -> dict[str, Any] | None:
-    """The committed full study (:func:`full_study`'s dict plus ``written``), None when the file is absent."""
+    """A committed JSON output (:data:`MAP_JSON`, :data:`FIELD_JSON`), None when the file is absent."""
     if not path.is_file():
         return None
     return json.loads(path.read_text())
@@ -214,10 +228,11 @@ def _sanitize(x: Any) -> Any:
 
 @register_study("distributed")
 def distributed_study(cfg: StudyConfig) -> dict[str, Any]:
-    """The distributed-model section's data: the committed full study (:func:`load_committed`), the
-    committed transfer study (:func:`read_transfer`) and a reduced live map of both models
-    (:func:`live_check`, in every mode: a few seconds)."""
-    del cfg  # the full map is the committed output in every mode; the live check is the same reduced grid
-    return _sanitize({"committed": load_committed(), "transfer": read_transfer(), "live": live_check(),
+    """The distributed-model section's data: the committed full map and field targets (:func:`load_committed`
+    of :data:`MAP_JSON` and :data:`FIELD_JSON`), the committed transfer study (:func:`read_transfer`) and a reduced live map of both models
+    (:func:`live_check`, in every mode: a few seconds; shorter runs in quick mode). The full map is the
+    committed output in every mode."""
+    return _sanitize({"committed": load_committed(), "field": load_committed(FIELD_JSON), "transfer": read_transfer(),
+                      "live": live_check(cfg.quick), "field_json": str(FIELD_JSON.relative_to(BENCHMARKS.parent)),
                       "map_json": str(MAP_JSON.relative_to(BENCHMARKS.parent)),
                       "transfer_out": str(TRANSFER_OUT.relative_to(BENCHMARKS.parent))})

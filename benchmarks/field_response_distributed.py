@@ -1,0 +1,48 @@
+"""Issue 14's field-response targets (``params.FIELD_RESPONSE``) on the distributed string and, on the
+same grid, the lumped one: the critical table speed from rest and from a kicked steady start per length
+and WOB (the grid of benchmarks/field_response.py: 1000-7000 m x 20-70 kN x 20-200 rpm, 300 s runs), whether
+it rises with WOB and does not fall with length, and the depth of cut's bound in stick-slip
+(``drill_env.paper.distributed_study.field_targets``, ``depth_of_cut``).
+
+    python benchmarks/field_response_distributed.py   # writes benchmarks/field_response_distributed.json and .out.txt
+
+The paper report's "Distributed string model" section reads the JSON. Takes some minutes on 2 cores.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+from _common import recorded  # noqa: E402  (benchmarks/ is the script's folder)
+
+from drill_env.paper import distributed_study as DS
+
+
+def main() -> int:
+    t0 = time.perf_counter()
+    out: dict = {"field": {}, "depth_of_cut": {}}
+    for model in ("lumped", "distributed"):
+        t = time.perf_counter()
+        out["field"][model] = DS.field_targets(model)
+        out["field"][model]["wall_s"] = time.perf_counter() - t
+        out["depth_of_cut"][model] = DS.depth_of_cut(model)
+    out["wall_s"] = time.perf_counter() - t0
+    out["written"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    out = json.loads(json.dumps(DS._sanitize(out)))
+    tmp = DS.FIELD_JSON.with_suffix(".tmp")
+    tmp.write_text(json.dumps(out, indent=1) + "\n")
+    tmp.replace(DS.FIELD_JSON)
+    from drill_env.paper.distributed_section import doc_lines, field_lines  # imported last: the section as it is now
+
+    with recorded(__file__):
+        for model in ("lumped", "distributed"):
+            print("\n".join(field_lines(out["field"][model])))
+        print("\n".join(doc_lines(out["depth_of_cut"])))
+        print(f"\n(wall time {out['wall_s']:.0f} s: field grid lumped {out['field']['lumped']['wall_s']:.0f} s, "
+              f"distributed {out['field']['distributed']['wall_s']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
