@@ -3,7 +3,11 @@
 A policy maps a batch of ``DrillString-v0`` observations to a batch of actions in [-1, 1]:
 ``act(obs[n, obs_dim]) -> actions[n, 2]``. It is reset at the start of every evaluation
 with the number of parallel environments and the env configuration, so that policies that
-think in physical units (rad/s, N) can map them to actions.
+think in physical units (rad/s, N) can map them to actions. Every rollout starts one episode in
+each of its ``n`` sub-envs right after ``reset`` and ends it before the next ``reset``
+(:func:`agents.episodes.rollout`), so ``reset`` is also the episode start: a policy with memory
+(:class:`agents.sb3.SB3Policy` of a recurrent model) clears its state there and carries it
+from one ``act`` call to the next, row i of the batch being sub-env i's episode.
 """
 
 from __future__ import annotations
@@ -27,7 +31,8 @@ class Policy(Protocol):
     name: str
 
     def reset(self, n_envs: int, config: EnvConfig) -> None:
-        """Start of an evaluation over ``n_envs`` parallel scenarios with this env configuration."""
+        """Start of an evaluation over ``n_envs`` parallel scenarios with this env configuration,
+        and of one episode in each (a policy with memory forgets the previous episodes here)."""
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """Actions (n, 2) in [-1, 1] for observations (n, obs_dim)."""
