@@ -4,35 +4,43 @@ and WOB (the grid of benchmarks/field_response.py: 1000-7000 m x 20-70 kN x 20-2
 it rises with WOB and does not fall with length, and the depth of cut's bound in stick-slip
 (``drill_env.paper.distributed_study.field_targets``, ``depth_of_cut``).
 
-    python benchmarks/field_response_distributed.py   # writes benchmarks/field_response_distributed.json and .out.txt
+    python benchmarks/field_response_distributed.py              # writes benchmarks/field_response_distributed.json and .out.txt
+    python benchmarks/field_response_distributed.py --from-json  # re-renders the .out.txt from the committed JSON
 
 The paper report's "Distributed string model" section reads the JSON. Takes some minutes on 2 cores.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
+from collections.abc import Sequence
 
 from _common import recorded  # noqa: E402  (benchmarks/ is the script's folder)
 
 from drill_env.paper import distributed_study as DS
 
 
-def main() -> int:
+def run_all() -> dict:
+    """:func:`drill_env.paper.distributed_study.field_study` with its wall times (s), written to the JSON."""
     t0 = time.perf_counter()
-    out: dict = {"field": {}, "depth_of_cut": {}}
-    for model in ("lumped", "distributed"):
-        t = time.perf_counter()
-        out["field"][model] = DS.field_targets(model)
-        out["field"][model]["wall_s"] = time.perf_counter() - t
-        out["depth_of_cut"][model] = DS.depth_of_cut(model)
+    out = DS.field_study()
     out["wall_s"] = time.perf_counter() - t0
     out["written"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     out = json.loads(json.dumps(DS._sanitize(out)))
     tmp = DS.FIELD_JSON.with_suffix(".tmp")
     tmp.write_text(json.dumps(out, indent=1) + "\n")
     tmp.replace(DS.FIELD_JSON)
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--from-json", action="store_true", help="render the committed JSON again, run nothing")
+    args = ap.parse_args(argv)
+    out = DS.load_committed(DS.FIELD_JSON) if args.from_json else run_all()
+    assert out is not None, f"no {DS.FIELD_JSON}"
     from drill_env.paper.distributed_section import doc_lines, field_lines  # imported last: the section as it is now
 
     with recorded(__file__):

@@ -102,17 +102,52 @@ def _live_lines(live: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _stuck_at(p: dict[str, Any], key: str, rpms: Sequence[float]) -> str:
+    """'20 rpm 0.08, 40 rpm 0.004' over the grid speeds where the start ``key`` sticks."""
+    return ", ".join(f"{r:g} rpm {s:.2g}" for r, s in zip(rpms, p[key]) if s > 0) or "none"
+
+
+def _cause(p: dict[str, Any]) -> str:
+    """Which start sets a point's critical speed: ``"smooth"`` (neither sticks at any grid speed),
+    ``"rest"`` (the start from rest sticks faster than the kicked start) or ``"kicked"``."""
+    if not any(p["stuck_rest"]) and not any(p["stuck_steady"]):
+        return "smooth"
+    if p["rest_rpm"] is not None and p["kicked_rpm"] is not None and p["rest_rpm"] > p["kicked_rpm"]:
+        return "rest"
+    return "kicked"
+
+
 def _why(p: dict[str, Any], rpms: Sequence[float]) -> str:
     """Which start sets a point's critical speed, and what that says (from the point's stuck fractions)."""
-    def stuck_at(key: str) -> str:
-        return ", ".join(f"{r:g} rpm {s:.2f}" for r, s in zip(rpms, p[key]) if s > 0) or "none"
-
-    if p["rest_rpm"] is not None and p["kicked_rpm"] is not None and p["rest_rpm"] > p["kicked_rpm"]:
+    cause = _cause(p)
+    if cause == "smooth":
+        return "smooth at every grid speed from both starts (the critical speed is the lowest grid speed)"
+    if cause == "rest":
         return (f"set by the start from rest ({_r(p['rest_rpm'])} rpm; the kicked steady start is smooth from "
                 f"{_r(p['kicked_rpm'])} rpm): steady drilling is stable there and a stick-slip cycle entered from rest "
-                f"persists (bistability; stuck from rest at {stuck_at('stuck_rest')})")
+                f"persists (bistability; stuck from rest at {_stuck_at(p, 'stuck_rest', rpms)})")
     return (f"set by the kicked steady start ({_r(p['kicked_rpm'])} rpm): steady drilling is unstable up to there "
-            f"(self-excited; stuck from the kicked start at {stuck_at('stuck_steady')})")
+            f"(self-excited; stuck from the kicked start at {_stuck_at(p, 'stuck_steady', rpms)})")
+
+
+def _cause_summary(field: dict[str, Any]) -> str:
+    """Why the failing comparisons fail: how many hinge on a critical speed set by the start from rest, and
+    at how many the order holds on the kicked steady start alone (self-excited stick-slip only)."""
+    pts = {(p["length_m"], p["wob_n"]): p for p in field["points"]}
+    pairs = [(pts[(f["length_m"], f["wob_low_n"])], pts[(f["length_m"], f["wob_high_n"])]) for f in field["wob_falls"]]
+    pairs += [(pts[(f["length_short_m"], f["wob_n"])], pts[(f["length_long_m"], f["wob_n"])]) for f in field["length_falls"]]
+    if not pairs:
+        return ""
+
+    def inf(x: float | None) -> float:
+        return float("inf") if x is None else x
+
+    n_rest = sum(_cause(a) == "rest" for a, _ in pairs)
+    n_kicked = sum(inf(a["kicked_rpm"]) <= inf(b["kicked_rpm"]) for a, b in pairs)
+    return (f"  - Why: in {n_rest} of these {len(pairs)} failures the critical speed that breaks the order is set by the "
+            "start from rest (a stick-slip cycle coexisting with stable steady drilling: bistability, not "
+            f"self-excitation); compared on the kicked steady start alone (self-excited stick-slip only) the order "
+            f"holds at {n_kicked} of the {len(pairs)}.")
 
 
 def field_lines(field: dict[str, Any]) -> list[str]:
@@ -134,7 +169,8 @@ def field_lines(field: dict[str, Any]) -> list[str]:
         lines.append(f"  - falls with length at {f['wob_n'] / 1e3:.0f} kN: {_r(f['rpm_short'])} rpm at "
                      f"{f['length_short_m']:.0f} m, {_r(f['rpm_long'])} rpm at {f['length_long_m']:.0f} m; the shorter "
                      f"string's is {_why(sh, rpms)}.")
-    return lines
+    summary = _cause_summary(field)
+    return lines + ([summary] if summary else [])
 
 
 def doc_lines(doc: dict[str, Any]) -> list[str]:
