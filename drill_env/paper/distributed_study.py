@@ -41,9 +41,10 @@ FIELD_JSON = BENCHMARKS / "field_response_distributed.json"
 TRANSFER_OUT = BENCHMARKS / "transfer_distributed.out.txt"
 """Committed output of ``benchmarks/transfer_distributed.py``."""
 
-LIVE_CONFIG = D.MapConfig((1000.0, 7000.0), (20 * RPM, 100 * RPM), (40e3, 70e3), 200.0, True)
-"""The report's live reduced check: 2 lengths x 2 speeds x 2 WOB, 200 s runs, both starts, both models."""
-LIVE_QUICK_DURATION_S = 60.0
+LIVE_CONFIG = D.MapConfig((1000.0, 7000.0), (20 * RPM, 100 * RPM), (70e3,), 100.0, True)
+"""The report's live reduced check: 2 lengths x 2 speeds at 70 kN, 100 s runs, both starts, both models
+(a few CPU seconds: the quickstart's paper report must stay cheap)."""
+LIVE_QUICK_DURATION_S = 40.0
 """The live check's run length in ``--quick`` reports, s (the same grid)."""
 
 FIELD_LENGTHS_M = (1000.0, 2500.0, 4000.0, 7000.0)
