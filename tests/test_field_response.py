@@ -227,3 +227,16 @@ def test_damping_and_wall_prototypes_are_off_by_default_and_enter_the_steady_twi
     for sim in sims:
         sim.advance(40)
     assert sims[0].state[0, S.STUCK] == 0.0 and sims[1].state[0, S.STUCK] == 1.0
+
+
+def test_fast_auto_driller_sustains_short_string_stick_slip_from_rest():
+    """benchmarks/autodriller_screen.out.txt: under the field law a 1000 m string started from
+    rest at 45 kN sticks at 80 rpm with the 2 s auto-driller (D15, M15) and drills smoothly with
+    a 20 s one; the kicked steady start is smooth with both. The short-string stick-slip at
+    field speeds is the auto-driller's loop, not the bit-rock law."""
+    op = OperatingPoint(45e3, 80 * RPM)
+    params = [field(1000, autodriller_time_s=tau) for tau in (2.0, 20.0)]
+    rest = _late(params, [op, op], 1000.0, "rest")[:, ST.STUCK_TIME] / 500.0
+    steady = _late(params, [op, op], 1000.0, "steady")[:, ST.STUCK_TIME] / 500.0
+    assert rest[0] > 0.01 and rest[1] == 0.0
+    assert steady.max() == 0.0
