@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
-# Train the shipped agents of models/ (issue 7): PPO with surface observations, PPO with
-# downhole (mud-pulse telemetry) observations and SAC with surface observations, five training
-# seeds each, with the project's hyperparameters (hyperparams/*.yml), then copy the final
-# models (zip, config, VecNormalize statistics, SHA256SUMS) into models/:
-#   models/ppo/DrillString-v0_1..5   surface, seeds 0-4
-#   models/ppo/DrillString-v0_6..10  downhole, seeds 0-4
-#   models/sac/DrillString-v0_1..5   surface, seeds 0-4
+# Train the shipped agents of models/ (issue 16: trained where their learning curves flatten,
+# docs/training.md "Learning curves"), with the project's hyperparameters (hyperparams/*.yml):
+#   models/ppo/DrillString-v0_1..5   PPO, surface observations, seeds 0-4, 200,000 env steps
+#   models/ppo/DrillString-v0_6..10  PPO, downhole (mud-pulse) observations, seeds 0-4, 200,000 steps
+#   models/sac/DrillString-v0_1..5   SAC, surface observations, seeds 0-4, 20,000 env steps
+#   models/sac/DrillString-v0_6..10  SAC, downhole observations, seeds 0-4, 20,000 env steps
+# Checkpoints every $SAVE_FREQ steps stay in the run folders for the learning curves
+# (python -m agents.learning_curve RUN ...). Every hyperparameter is constant in time (no
+# schedule), so a checkpoint at n steps of a longer run is the n-step run.
 # Usage: bash scripts/train_shipped.sh [RUN_DIR (default logs_shipped)]
+# On 2 cores: about 4-9 min per PPO run and 4-8 min per SAC run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-logs_shipped}
 py=.venv/bin/python
+PPO_STEPS=200000
+SAC_STEPS=20000
+SAVE_FREQ=40000
+common=(--save-freq "$SAVE_FREQ" --eval-freq -1 --no-tensorboard --no-progress)
 for seed in 0 1 2 3 4; do
-  $py train.py --algo ppo --seed "$seed" -f "$out/surface"
-  $py train.py --algo ppo --seed "$seed" -f "$out/downhole" --env-kwargs observation_mode:"'downhole'"
-  $py train.py --algo sac --seed "$seed" -f "$out/surface"
+  $py train.py --algo ppo -n "$PPO_STEPS" --seed "$seed" "${common[@]}" -f "$out/surface"
+  $py train.py --algo ppo -n "$PPO_STEPS" --seed "$seed" "${common[@]}" -f "$out/downhole" \
+    --env-kwargs observation_mode:"'downhole'"
+  $py train.py --algo sac -n "$SAC_STEPS" --seed "$seed" --save-freq 10000 --eval-freq -1 --no-tensorboard \
+    --no-progress -f "$out/surface"
+  $py train.py --algo sac -n "$SAC_STEPS" --seed "$seed" --save-freq 10000 --eval-freq -1 --no-tensorboard \
+    --no-progress -f "$out/downhole" --env-kwargs observation_mode:"'downhole'"
 done
 ship() {  # ship SRC_RUN DEST_RUN
   rm -rf "$2"
@@ -28,5 +39,6 @@ for k in 1 2 3 4 5; do
   ship "$out/surface/ppo/DrillString-v0_$k" "models/ppo/DrillString-v0_$k"
   ship "$out/downhole/ppo/DrillString-v0_$k" "models/ppo/DrillString-v0_$((k + 5))"
   ship "$out/surface/sac/DrillString-v0_$k" "models/sac/DrillString-v0_$k"
+  ship "$out/downhole/sac/DrillString-v0_$k" "models/sac/DrillString-v0_$((k + 5))"
 done
-echo "shipped: models/ppo/DrillString-v0_1..10, models/sac/DrillString-v0_1..5"
+echo "shipped: models/ppo/DrillString-v0_1..10, models/sac/DrillString-v0_1..10"

@@ -13,8 +13,8 @@ from agents.sb3 import SB3Policy  # noqa: E402
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 SHIPPED = {
-    "ppo/DrillString-v0_1": 245.04, "ppo/DrillString-v0_2": 287.90, "ppo/DrillString-v0_3": 280.27,
-    "ppo/DrillString-v0_4": 256.77, "ppo/DrillString-v0_5": 263.25,
+    "ppo/DrillString-v0_1": 241.92, "ppo/DrillString-v0_2": 291.78, "ppo/DrillString-v0_3": 295.48,
+    "ppo/DrillString-v0_4": 224.20, "ppo/DrillString-v0_5": 292.23,
     "ppo/DrillString-v0_6": 261.39, "ppo/DrillString-v0_7": 228.48, "ppo/DrillString-v0_8": 278.40,
     "ppo/DrillString-v0_9": 263.49, "ppo/DrillString-v0_10": 270.39,
     "sac/DrillString-v0_1": 183.39, "sac/DrillString-v0_2": 190.74, "sac/DrillString-v0_3": 201.88,
@@ -22,8 +22,8 @@ SHIPPED = {
 }
 """Shipped run folder -> its return on the named case table2_4000m (fixed rock, no formation
 changes, seed 0), measured when it was shipped (``bash scripts/train_shipped.sh``): PPO with
-surface observations (_1.._5: training seeds 0-4) and with mud-pulse downhole observations
-(_6.._10: seeds 0-4), 30k steps; SAC with surface observations, 20k steps (_1.._5: seeds 0-4)."""
+surface observations (_1.._5: training seeds 0-4), 200k steps, and with mud-pulse downhole
+observations (_6.._10: seeds 0-4); SAC with surface observations, 20k steps (_1.._5: seeds 0-4)."""
 DOWNHOLE = {f"ppo/DrillString-v0_{k}" for k in range(6, 11)}
 
 
