@@ -13,12 +13,14 @@
 # normalised observations and rewards), so that a comparison with PPO isolates the memory.
 # The LSTM is small (32 units, one layer): the delays are a few control intervals (4-9 s at
 # 1 s a step), not long horizons, and RecurrentPPO's cost per update grows with its width on
-# these 2-core CPUs. The critic gets its own LSTM (enable_critic_lstm, the Zoo's choice for its
-# partially observed tasks): a value estimate from the last, stale observation alone is as
-# blind as a memoryless actor. A 64-unit layer after the LSTM on each side, as PPO's [64, 64]
-# gives two.
+# these 2-core CPUs. The critic shares the actor's LSTM (shared_lstm; its value loss does not
+# train it): a value estimate from the last, stale observation alone would be as blind as a
+# memoryless actor, and a critic LSTM of its own (enable_critic_lstm, the Zoo's choice for its
+# partially observed tasks) made training 1.5x slower here (67 against 99 steps/s), since
+# sb3-contrib's update steps each LSTM in Python, one time step at a time. A 64-unit layer
+# after the LSTM on each side, as PPO's [64, 64] gives two.
 DrillString-v0:
-  n_timesteps: 80000   # the budget trained for docs/training.md (200k was too slow here: 74 steps/s)
+  n_timesteps: 80000   # the budget of docs/training.md's runs (200k took too long at 61-97 steps/s)
   policy: MlpLstmPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true}
