@@ -2,7 +2,7 @@
 - - - algo
     - ppo
   - - conf_file
-    - /work/wt-train/hyperparams/ppo.yml
+    - /work/main/hyperparams/ppo.yml
   - - device
     - auto
   - - env
@@ -14,13 +14,13 @@
   - - eval_episodes
     - 3
   - - eval_freq
-    - 5000
+    - -1
   - - gym_packages
     - []
   - - hyperparams
     - null
   - - log_folder
-    - /work/wt-train/logs_shipped/downhole
+    - logs_conv/downhole
   - - log_interval
     - -1
   - - max_total_trials
@@ -34,7 +34,7 @@
   - - n_startup_trials
     - 10
   - - n_timesteps
-    - -1
+    - 200000
   - - n_trials
     - 500
   - - no_optim_plots
@@ -52,7 +52,7 @@
   - - sampler
     - tpe
   - - save_freq
-    - -1
+    - 40000
   - - save_replay_buffer
     - false
   - - seed
