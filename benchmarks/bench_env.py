@@ -1,6 +1,6 @@
 """Speed of DrillString-v0: env steps per second (prints figures; not a test).
 
-    .venv/bin/python benchmarks/bench_env.py [--seconds 5]
+    .venv/bin/python benchmarks/bench_env.py [--seconds 5] [--busy]
 
 * one env through ``gymnasium.make`` (all default wrappers), random actions, 1 s interval;
 * the vector env (``make_vec``, vector_entry_point) with 64 scenarios, one compiled call per step;
@@ -10,14 +10,20 @@
 Targets: >= 1,000 steps/s (single) and >= 10,000 env steps/s (vector, 64) on 2 cores; Python
 <= 50 % of a single env step at the default interval.
 
-Measured figures: README, Speed (one copy).
+``--busy`` runs the same figures with one busy-loop process per core (``os.cpu_count()``), as on a
+machine where training or another job runs, and writes ``bench_env_busy.out.txt`` instead of
+``bench_env.out.txt``.
+
+Measured figures: docs/speed.md (one copy).
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import multiprocessing as mp
 import os
+import sys
 import time
 from collections.abc import Iterator
 
@@ -98,21 +104,42 @@ def single_step_split(steps: int) -> tuple[float, float]:
     return spent[0] / steps * 1e6, (total - spent[0]) / steps * 1e6
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=5.0, help="duration of each benchmark, s")
-    ap.add_argument("--num-envs", type=int, default=64)
-    args = ap.parse_args()
-    print(f"cores: {os.cpu_count()}")
+def _busy() -> None:
+    """A busy loop: one core's worth of other work."""
+    while True:
+        pass
+
+
+def main(args: argparse.Namespace) -> None:
+    hogs = [mp.Process(target=_busy, daemon=True) for _ in range(os.cpu_count() or 1)] if args.busy else []
+    for h in hogs:
+        h.start()
+    try:
+        measure(args)
+    finally:
+        for h in hogs:
+            h.terminate()
+
+
+def measure(args: argparse.Namespace) -> None:
+    """Print every figure of the module docstring."""
+    print(
+        f"cores: {os.cpu_count()}"
+        + (f", {os.cpu_count()} busy-loop processes beside" if args.busy else ", no other work started")
+    )
     env = gym.make("DrillString-v0")
     env.reset(seed=0)
     env.step(env.action_space.sample())  # compile / warm caches outside the timing
     sps = benchmark_step(env, target_duration=args.seconds, seed=0)
-    print(f"single env (gymnasium.make, 1 s interval = {env.unwrapped.config.substeps} steps of the kernel): {sps:,.0f} steps/s (target >= 1,000)")
+    print(
+        f"single env (gymnasium.make, 1 s interval = {env.unwrapped.config.substeps} steps of the kernel): {sps:,.0f} steps/s (target >= 1,000)"
+    )
     env.close()
     k_us, py_us = single_step_split(2000)
-    print(f"single env step split (2,000 steps): kernel {k_us:.0f} us, Python {py_us:.0f} us"
-          f" ({100 * py_us / (k_us + py_us):.0f} % of a step; target <= 50 %)")
+    print(
+        f"single env step split (2,000 steps): kernel {k_us:.0f} us, Python {py_us:.0f} us"
+        f" ({100 * py_us / (k_us + py_us):.0f} % of a step; target <= 50 %)"
+    )
     for mode in ("surface", "downhole"):
         venv = gym.make_vec(
             "DrillString-v0", num_envs=args.num_envs, vectorization_mode="vector_entry_point", observation_mode=mode
@@ -123,10 +150,21 @@ def main() -> None:
     n_thr = numba.config.NUMBA_NUM_THREADS
     k_n, py_n = vector_step_split(args.num_envs, 100, n_thr)
     k_1, _ = vector_step_split(args.num_envs, 100, 1)
-    print(f"vector step split (surface, 100 steps): kernel {k_n:.2f} ms on {n_thr} threads ({k_1:.2f} ms on 1:"
-          f" speed-up {k_1 / k_n:.2f}), env's own Python work {py_n:.2f} ms")
+    print(
+        f"vector step split (surface, 100 steps): kernel {k_n:.2f} ms on {n_thr} threads ({k_1:.2f} ms on 1:"
+        f" speed-up {k_1 / k_n:.2f}), env's own Python work {py_n:.2f} ms"
+    )
+
+
+def parse(argv: list[str]) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=5.0, help="duration of each benchmark, s")
+    ap.add_argument("--num-envs", type=int, default=64)
+    ap.add_argument("--busy", action="store_true", help="one busy-loop process per core during the timing")
+    return ap.parse_args(argv)
 
 
 if __name__ == "__main__":
-    with recorded(__file__):
-        main()
+    cli = parse(sys.argv[1:])
+    with recorded(__file__.replace(".py", "_busy.py") if cli.busy else __file__):
+        main(cli)
