@@ -174,11 +174,17 @@ def mechanical_specific_energy(traj: Trajectory, transient_s: float | None = Non
     return float(np.mean(traj.bit_force_n[m]) / area + power / (area * rop))
 
 
-def interval_mse(f_int_n_s, bit_work_j, drilled_m, time_s, area_m2) -> np.ndarray:
+def interval_mse(f_int_n_s, bit_work_j, drilled_m, time_s, area_m2) -> np.ndarray | float:
     """Teale's MSE (Pa) of interval sums, elementwise: mean bit force / A + bit work / (A drilled),
     with ``f_int_n_s`` the time integral of the bit force and ``drilled_m`` the hole deepening over
     ``time_s``; inf where nothing was drilled. The one formula behind the studies' tables
-    (:mod:`drill_env.dynamics`), the env's episode metric ``mse_pa`` and its MSE reward term."""
+    (:mod:`drill_env.dynamics`), the env's episode metric ``mse_pa`` and its MSE reward term.
+
+    On five floats (the single env's path) it computes on Python floats, bit for bit the array
+    value, and raises ``ZeroDivisionError`` where numpy would divide by zero."""
+    if (isinstance(drilled_m, float) and isinstance(f_int_n_s, float) and isinstance(bit_work_j, float)
+            and isinstance(time_s, float) and isinstance(area_m2, float)):
+        return f_int_n_s / time_s / area_m2 + bit_work_j / (area_m2 * drilled_m) if drilled_m > 0 else math.inf
     drilled = np.asarray(drilled_m, dtype=float)
     cut = drilled > 0
     with np.errstate(divide="ignore", invalid="ignore"):

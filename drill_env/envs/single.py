@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .. import kernel as K
-from ..metrics import rop_m_h
+from ..metrics import interval_mse, rop_m_h
 from ..schema import S
 from .episode import as_int64, nan_to_num
 from .observations import N_DOWNHOLE, OBS_BOUND
@@ -236,7 +236,7 @@ class SingleStep:
             ssi = ssi if math.isfinite(ssi) else 0.0
             drilled = nan_to_num(e["surf_end"].item() - e["surf_start"].item())
             area = self.bit_area.item()
-            mse = e["f_int"].item() / t / area + e["bit_energy"].item() / (area * drilled) if drilled > 0 else math.inf
+            mse = interval_mse(e["f_int"].item(), e["bit_energy"].item(), drilled, t, area)
         except (ZeroDivisionError, OverflowError, ValueError):
             return {k: v.tolist()[0] for k, v in self.episode_metrics().items()}
         has = time > 0
