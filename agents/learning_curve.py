@@ -160,16 +160,31 @@ def markdown(data: dict[str, Any]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.learning_curve", description=__doc__.splitlines()[0])
-    ap.add_argument("run_dir", type=Path, help="a train.py run folder (saved with --save-freq)")
+    ap.add_argument("run_dir", type=Path, nargs="?", help="a train.py run folder (saved with --save-freq)")
     ap.add_argument("--episodes", type=int, default=32, help="validation scenarios per checkpoint (default 32; >= 16 advised)")
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write (a .md beside it)")
     ap.add_argument("--leaderboard", type=Path, default=None,
                     help="a leaderboard JSON whose rules' validation means to show beside the curve (same scenarios)")
+    ap.add_argument("--refresh", type=Path, default=None, metavar="CURVE_JSON",
+                    help="no evaluation: re-read the rules of --leaderboard (default: the committed leaderboard of the "
+                         "task the curve quotes) into this curve file and its .md")
     args = ap.parse_args(argv)
+    if (args.run_dir is None) == (args.refresh is None):
+        ap.error("give a run folder, or --refresh CURVE_JSON with --leaderboard, not both")
     try:
-        refs = rule_references(args.leaderboard, args.episodes) if args.leaderboard else []
-        data = evaluate_checkpoints(args.run_dir, args.episodes)
-        data["references"] = refs
+        if args.refresh is not None:
+            data = json.loads(args.refresh.read_text(encoding="utf-8"))
+            if args.leaderboard is None:  # the leaderboard of the task the curve already quotes
+                refs = data.get("references") or []
+                if not refs:
+                    raise ValueError(f"--refresh: {args.refresh} quotes no leaderboard; name one with --leaderboard")
+                args.leaderboard = Path(__file__).resolve().parents[1] / "docs" / "leaderboard" / f"{refs[0]['task']}.json"
+            data["references"] = rule_references(args.leaderboard, int(data["episodes"]))
+            args.out = args.refresh
+        else:
+            refs = rule_references(args.leaderboard, args.episodes) if args.leaderboard else []
+            data = evaluate_checkpoints(args.run_dir, args.episodes)
+            data["references"] = refs
     except (ValueError, OSError) as e:
         print(f"learning_curve: error: {e}", file=sys.stderr)
         return 2

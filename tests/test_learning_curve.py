@@ -78,3 +78,44 @@ def test_rule_references_are_the_leaderboards_validation_means_on_the_same_scena
     assert all(x["mean"] == v["scores"][x["rule"]] for x in refs)
     with pytest.raises(ValueError, match=f"use --episodes {v['n']}"):
         LC.rule_references(board, v["n"] // 2)
+
+
+def test_refresh_rereads_the_rules_without_evaluating(tmp_path, capsys):
+    root = Path(__file__).resolve().parents[1]
+    board = root / "docs" / "leaderboard" / "DrillString-v0.json"
+    curve = tmp_path / "curve.json"
+    data = json.loads((root / "docs" / "learning_curves" / "ppo_surface_seed0.json").read_text())
+    rows = data["rows"]
+    data["references"] = [{"rig": "stiff", "rule": "nominal", "task": "DrillString-v0", "mean": -1.0}]
+    curve.write_text(json.dumps(data))
+    assert LC.main(["--refresh", str(curve), "--leaderboard", str(board)]) == 0
+    new = json.loads(curve.read_text())
+    assert new["rows"] == rows and new["references"] == LC.rule_references(board, data["episodes"])
+    assert curve.with_suffix(".md").read_text() == LC.markdown(new)
+    assert LC.main(["--refresh", str(curve)]) == 0  # default: the committed leaderboard of the curve's task
+    assert json.loads(curve.read_text()) == new
+    data["references"] = []
+    curve.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert LC.main(["--refresh", str(curve)]) == 2
+    assert "quotes no leaderboard" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        LC.main([str(tmp_path), "--refresh", str(curve)])
+
+
+def test_committed_curves_quote_their_leaderboards_rules():
+    """A leaderboard regenerated after a curve was made: the curve's rule lines must be re-read
+    (``python -m agents.learning_curve --refresh CURVE --leaderboard BOARD``)."""
+    root = Path(__file__).resolve().parents[1]
+    curves = sorted((root / "docs" / "learning_curves").glob("*.json"))
+    checked = 0
+    for path in curves:
+        data = json.loads(path.read_text())
+        refs = data.get("references") or []
+        if not refs:
+            continue
+        board = root / "docs" / "leaderboard" / f"{refs[0]['task']}.json"
+        assert refs == LC.rule_references(board, data["episodes"]), f"{path.name}: stale; --refresh it"
+        assert path.with_suffix(".md").read_text() == LC.markdown(data), f"{path.name}: its .md is not its JSON's"
+        checked += 1
+    assert checked >= 10
