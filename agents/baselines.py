@@ -54,8 +54,9 @@ __all__ = [
 TUNE_SEED = VALIDATION_SEED
 """First seed of the tuning scenarios: validation seeds (agents/seeds.py), disjoint from the
 training, evaluation and test seeds."""
-TUNE_SCENARIOS = 8
-"""Training scenarios per setting in :func:`tune`."""
+TUNE_SCENARIOS = 32
+"""Validation scenarios per setting in :func:`tune` (the first of the 64 on which the leaderboard
+chooses each rig's best rule)."""
 
 OOD_LENGTH_M = (8000.0, 9000.0)
 """Length range of the long-string OOD scenarios, m (training: 1000-7000 m)."""
@@ -67,17 +68,17 @@ _BOX_SPEED = EnvConfig().table_speed_range_rad_s
 _BOX_WOB = EnvConfig().wob_range_n
 TUNE_GRIDS: dict[str, dict[str, tuple[Any, ...]]] = {
     "stick_slip_mitigation": {
-        "start_table_speed_rad_s": (5 * _PI / 3, 7 * _PI / 3),
-        "start_wob_n": (30e3, 40e3, 50e3),
-        "threshold": (0.4, 0.6, 1.0),
-        "speed_step_rad_s": (0.0, 0.05, 0.1),
-        "wob_max_n": (40e3, 50e3, 60e3, 70e3),
+        "start_table_speed_rad_s": (4 * _PI / 3, 5 * _PI / 3, 2 * _PI),
+        "start_wob_n": (17.5e3, 25e3, 32.5e3),
+        "threshold": (5.0, 10.0, 20.0),
+        "speed_step_rad_s": (0.2, 0.4, 0.8, 1.6),
+        "wob_max_n": (17.5e3, 25e3, 32.5e3),
     },
     "startup_rule": {
-        "spin_table_speed_rad_s": (2 * _PI / 3, _PI, 4 * _PI / 3, 5 * _PI / 3),
-        "spin_wob_n": (40e3, 50e3, 60e3, 70e3),
+        "spin_table_speed_rad_s": (_PI, 4 * _PI / 3, 5 * _PI / 3, 2 * _PI, 7 * _PI / 3),
+        "spin_wob_n": (20e3, 30e3, 40e3, 50e3, 60e3),
         "drill_table_speed_rad_s": (2 * _PI, 7 * _PI / 3),
-        "drill_wob_n": (40e3, 55e3, 70e3),
+        "drill_wob_n": (25e3, 32.5e3, 40e3, 55e3),
     },
     "soft_torque": {
         "table_speed_rad_s": (5 * _PI / 3, 2 * _PI, 7 * _PI / 3),
@@ -94,35 +95,34 @@ TUNE_GRIDS: dict[str, dict[str, tuple[Any, ...]]] = {
 constant setpoints held with ``top_drive_mode="soft"``)."""
 
 TUNED_SETTINGS: dict[str, dict[str, float]] = {
-    # speed step 0: a physical bound, and a tie (from the top of the box no step can raise the speed)
-    "stick_slip_mitigation": {"start_table_speed_rad_s": 7 * _PI / 3, "start_wob_n": 40e3, "threshold": 0.6,
-                              "speed_step_rad_s": 0.0, "wob_max_n": 60e3},
-    "startup_rule": {"spin_table_speed_rad_s": _PI, "spin_wob_n": 60e3, "drill_table_speed_rad_s": 7 * _PI / 3,
-                     "drill_wob_n": 55e3},
-    "soft_torque": {"table_speed_rad_s": 7 * _PI / 3, "wob_n": 70e3, "gain_rad_s_per_kn_m": 1.5, "filter_steps": 3.0},
+    "stick_slip_mitigation": {"start_table_speed_rad_s": 5 * _PI / 3, "start_wob_n": 25e3, "threshold": 10.0,
+                              "speed_step_rad_s": 0.4, "wob_max_n": 25e3},
+    "startup_rule": {"spin_table_speed_rad_s": 5 * _PI / 3, "spin_wob_n": 40e3, "drill_table_speed_rad_s": 7 * _PI / 3,
+                     "drill_wob_n": 40e3},
+    "soft_torque": {"table_speed_rad_s": 7 * _PI / 3, "wob_n": 70e3, "gain_rad_s_per_kn_m": 1.5, "filter_steps": 1.0},
     "soft_speed": {"table_speed_rad_s": 7 * _PI / 3, "wob_n": 70e3},
 }
 """Best settings found by ``python -m agents.baselines tune`` (:func:`tune` on :data:`TUNE_GRIDS`,
-default env keywords, 180 s, dt 2.5 ms; 274 s, 4.6 min, for all four on the shared 2-core dev
-machine). NOT YET RE-TUNED: these values come from the search on training seeds 0-7 of main
-34d2cfa, before tuning moved to the validation seeds (:data:`TUNE_SEED`) and before the
-physics rewrite; rerun the command once the physics lands. That search's output (mean returns on seeds 0-7)::
+default env keywords, paper-default physics, 180 s, dt 2.5 ms) on the first 32 validation
+scenarios (:data:`TUNE_SEED`, :data:`TUNE_SCENARIOS`; Dec 17, main after 8ced718; the search
+before it used training seeds 0-7). Its output (mean returns on seeds 1500000..1500031; the
+four kinds ran in two processes at once on the shared 2-core machine)::
 
-    stick_slip_mitigation: best of 216 settings, mean return -22.4 on seeds 0..7 (130 s)
-    startup_rule: best of 96 settings, mean return 33.3 on seeds 0..7 (62 s)
-    soft_torque: best of 120 settings, mean return 135.8 on seeds 0..7 (65 s)
-    soft_speed: best of 25 settings, mean return 137.3 on seeds 0..7 (17 s)
+    stick_slip_mitigation: best of 324 settings, mean return -35.6 on seeds 1500000..1500031 (108 s)
+    startup_rule: best of 200 settings, mean return -11.1 on seeds 1500000..1500031 (105 s)
+    soft_torque: best of 120 settings, mean return 151.5 on seeds 1500000..1500031 (65 s)
+    soft_speed: best of 25 settings, mean return 177.9 on seeds 1500000..1500031 (8 s)
 
-Where each optimum lies (:func:`edge_report`): every one inside its grid or at a physical bound
-(:data:`PARAMETER_BOUNDS`): the top speed 70 rpm (the action box's bound) for all four, the
-box's top WOB 70 kN for soft-torque and soft-speed, the stick-slip rule's speed step 0 (a tie:
-it starts at the top speed, so no step can raise it). Interior: the stick-slip rule's start
-WOB 40 kN, threshold 0.6 and WOB cap 60 kN; the start-up rule's spin speed pi rad/s, spin WOB
-60 kN and drilling WOB 55 kN; the soft-torque gain 1.5 rad/s per kN m and filter 3 intervals.
-Earlier grids had optima at edges and were widened until none was: speed step 0.1 and WOB cap
-50 kN (stick-slip rule; grid 0.1-0.25, 30-50 kN), spin speed 5 pi/3 then pi, spin WOB 30 then
-50 kN, drilling WOB 55 kN (start-up rule; grids from 5 pi/3-7 pi/3, 20-30 kN, 30-55 kN), the
-soft-torque filter 5 intervals (grid 5-20)."""
+Where each optimum lies (:func:`edge_report`; tests/test_baselines.py checks that none is at an
+edge): at a physical bound (:data:`PARAMETER_BOUNDS`), the top speed 70 rpm for the start-up
+rule's drilling speed, soft-torque and soft-speed, the top WOB 70 kN for soft-torque and
+soft-speed, the soft-torque filter of 1 interval (no memory); every other parameter inside its
+grid. On 32 scenarios the grids had to be widened until no optimum sat at an edge: the start-up
+rule's spin speed (to 7 pi/3), spin WOB (down to 20 kN) and drilling WOB (down to 25 kN); the
+stick-slip rule four times (its start WOB and WOB cap down to 25 kN, its threshold up to 10, its
+speed step up to 0.4 rad/s; the grid above is the last, centred on the optimum). That rule's optimum drifts towards constant setpoints: a
+threshold on the surface-torque swing it seldom reaches, a low WOB cap; it stays the weakest
+tuned rule."""
 
 
 def constant_grid(config: EnvConfig, n_speed: int = 5, n_wob: int = 5) -> list[tuple[float, float]]:

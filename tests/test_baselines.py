@@ -75,6 +75,8 @@ def test_tuned_settings_are_points_of_the_documented_grids():
         assert set(s) == set(bl.TUNE_GRIDS[kind])
         for k, v in s.items():
             assert any(math.isclose(v, g) for g in bl.TUNE_GRIDS[kind][k]), (kind, k, v)
+        # the protocol: no optimum at a grid edge that the grid could move past (widen it and tune again)
+        assert "edge" not in bl.edge_report(kind, s).values(), (kind, bl.edge_report(kind, s))
     specs = bl.tuned_specs()
     assert [s.name for s in specs] == [f"{k}_tuned" for k in bl.TUNED_SETTINGS]
     soft = [s for s in specs if s.name == "soft_speed_tuned"][0]
