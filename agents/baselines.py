@@ -122,7 +122,9 @@ rule's spin speed (to 7 pi/3), spin WOB (down to 20 kN) and drilling WOB (down t
 stick-slip rule four times (its start WOB and WOB cap down to 25 kN, its threshold up to 10, its
 speed step up to 0.4 rad/s; the grid above is the last, centred on the optimum). That rule's optimum drifts towards constant setpoints: a
 threshold on the surface-torque swing it seldom reaches, a low WOB cap; it stays the weakest
-tuned rule."""
+tuned rule. A leaderboard's sample budget of a ``*_tuned`` rule counts its final grid only
+(agents/leaderboard.py); the widened searches before it cost the stick-slip rule 8.2x that
+(2,652 settings in all against 324) and the start-up rule 1.5x (296 against 200)."""
 
 
 def constant_grid(config: EnvConfig, n_speed: int = 5, n_wob: int = 5) -> list[tuple[float, float]]:
