@@ -108,11 +108,13 @@ def block(paths: Sequence[str] = LEADERBOARDS, root: Path = ROOT) -> str:
         md = Path(path).with_suffix(".md").as_posix()
         links.append(f"[{data['task']['id']}]({md})")
     n = {json.loads((root / p).read_text(encoding="utf-8"))["protocol"]["episodes"] for p in paths}
-    lines = ["Made by `python evaluate.py leaderboard --task ID --episodes N --model RUN ...` (each task's full table, "
-             "with the IQM, the normalised score, every rule and its exact command: " + ", ".join(links) + "). "
+    lines = ["Made by `bash scripts/leaderboards.sh` (`python evaluate.py leaderboard --task ID --episodes N --model "
+             "RUN ...` per task; each task's full table, with the IQM, the normalised score and every rule: "
+             + ", ".join(links) + "). "
              f"{' / '.join(str(x) for x in sorted(n))} test scenarios per task; each rig's best rule chosen on "
-             "validation scenarios only. The agents are the shipped short runs in `models/` (sample budget: env steps "
-             "trained), not trained to convergence. Returns per episode; intervals: seeded stratified bootstrap; "
+             "validation scenarios only. The agents are the shipped runs in `models/` (`bash scripts/train_shipped.sh`; "
+             "sample budget: env steps trained, where their learning curves on validation scenarios flatten: "
+             "[docs/training.md](docs/training.md#learning-curves)). Returns per episode; intervals: seeded stratified bootstrap; "
              "paired: the same test scenarios on the same rig; a verdict holds where the paired interval excludes 0. "
              "An oracle sees the scenario (the best constant setpoints for it): a bound, not a rival.", "",
              "| task | policy | kind | rig | sample budget | mean [95 % CI] | CVaR 10 % [95 % CI] | paired difference to "
