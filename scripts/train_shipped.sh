@@ -8,7 +8,8 @@
 #   models/ppo_lstm/DrillString-v0_1..3  RecurrentPPO, downhole observations, seeds 0-2, 80,896 steps
 # Checkpoints every $SAVE_FREQ steps stay in the run folders for the learning curves
 # (python -m agents.learning_curve RUN ...). Every hyperparameter is constant in time (no
-# schedule), so a checkpoint at n steps of a longer run is the n-step run.
+# schedule), so a checkpoint at n steps of a longer run is the n-step run's policy (up to the last
+# PPO rollout or SAC gradient step before it: docs/training.md, The shipped runs).
 # Usage: bash scripts/train_shipped.sh [RUN_DIR (default logs_shipped)]
 # On 2 cores: about 4-9 min per PPO run, 4-8 min per SAC run, 15-25 min per ppo_lstm run.
 set -euo pipefail
