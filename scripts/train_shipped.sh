@@ -4,20 +4,22 @@
 #   models/ppo/DrillString-v0_1..5   PPO, surface observations, seeds 0-4, 200,000 env steps
 #   models/ppo/DrillString-v0_6..10  PPO, downhole (mud-pulse) observations, seeds 0-4, 200,000 steps
 #   models/sac/DrillString-v0_1..5   SAC, surface observations, seeds 0-4, 20,000 env steps
-#   models/sac/DrillString-v0_6..10  SAC, downhole observations, seeds 0-4, 20,000 env steps
+#   models/sac/DrillString-v0_6..10  SAC, downhole observations, seeds 0-4, 40,000 env steps
 #   models/ppo_lstm/DrillString-v0_1..3  RecurrentPPO, downhole observations, seeds 0-2, 80,896 steps
 # Checkpoints every $SAVE_FREQ steps stay in the run folders for the learning curves
 # (python -m agents.learning_curve RUN ...). Every hyperparameter is constant in time (no
 # schedule), so a checkpoint at n steps of a longer run is the n-step run's policy (up to the last
 # PPO rollout or SAC gradient step before it: docs/training.md, The shipped runs).
 # Usage: bash scripts/train_shipped.sh [RUN_DIR (default logs_shipped)]
-# On 2 cores: about 4-9 min per PPO run, 4-8 min per SAC run, 15-25 min per ppo_lstm run.
+# On 2 cores: about 4-9 min per PPO run, 4-8 min per 20k SAC run (8-16 min at 40k), 15-25 min per
+# ppo_lstm run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-logs_shipped}
 py=.venv/bin/python
 PPO_STEPS=200000
-SAC_STEPS=20000
+SAC_STEPS=20000     # surface: its learning curve is flat from 20k (docs/training.md)
+SAC_DH_STEPS=40000  # downhole: its curve rises to 30-40k
 SAVE_FREQ=40000
 common=(--save-freq "$SAVE_FREQ" --eval-freq -1 --no-tensorboard --no-progress)
 for seed in 0 1 2 3 4; do
@@ -26,7 +28,7 @@ for seed in 0 1 2 3 4; do
     --env-kwargs observation_mode:"'downhole'"
   $py train.py --algo sac -n "$SAC_STEPS" --seed "$seed" --save-freq 10000 --eval-freq -1 --no-tensorboard \
     --no-progress -f "$out/surface"
-  $py train.py --algo sac -n "$SAC_STEPS" --seed "$seed" --save-freq 10000 --eval-freq -1 --no-tensorboard \
+  $py train.py --algo sac -n "$SAC_DH_STEPS" --seed "$seed" --save-freq 10000 --eval-freq -1 --no-tensorboard \
     --no-progress -f "$out/downhole" --env-kwargs observation_mode:"'downhole'"
 done
 for seed in 0 1 2; do  # docs/training.md "Policies with memory": 80k, the budget it could afford

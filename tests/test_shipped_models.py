@@ -19,15 +19,15 @@ SHIPPED = {
     "ppo/DrillString-v0_9": 280.33, "ppo/DrillString-v0_10": 290.02,
     "sac/DrillString-v0_1": 183.39, "sac/DrillString-v0_2": 190.74, "sac/DrillString-v0_3": 201.88,
     "sac/DrillString-v0_4": 238.40, "sac/DrillString-v0_5": 225.58,
-    "sac/DrillString-v0_6": 206.25, "sac/DrillString-v0_7": 251.45, "sac/DrillString-v0_8": 180.78,
-    "sac/DrillString-v0_9": 185.06, "sac/DrillString-v0_10": 226.11,
+    "sac/DrillString-v0_6": 238.00, "sac/DrillString-v0_7": 254.87, "sac/DrillString-v0_8": 232.45,
+    "sac/DrillString-v0_9": 160.31, "sac/DrillString-v0_10": 266.72,
     "ppo_lstm/DrillString-v0_1": 249.36, "ppo_lstm/DrillString-v0_2": 212.11, "ppo_lstm/DrillString-v0_3": 240.49,
 }
 """Shipped run folder -> its return on the named case table2_4000m (fixed rock, no formation
 changes, seed 0), measured when it was shipped (``bash scripts/train_shipped.sh``): PPO with
 surface observations (_1.._5: training seeds 0-4) and with mud-pulse downhole observations
-(_6.._10: seeds 0-4), 200k steps; SAC, 20k steps, with surface (_1.._5: seeds 0-4) and downhole
-observations (_6.._10: seeds 0-4); RecurrentPPO (ppo_lstm), downhole observations, 80k steps
+(_6.._10: seeds 0-4), 200k steps; SAC with surface observations, 20k steps (_1.._5: seeds 0-4),
+and with downhole observations, 40k steps (_6.._10: seeds 0-4); RecurrentPPO (ppo_lstm), downhole observations, 80k steps
 (_1.._3: seeds 0-2; docs/training.md "Policies with memory")."""
 DOWNHOLE = {f"{algo}/DrillString-v0_{k}" for algo in ("ppo", "sac") for k in range(6, 11)} | {
     f"ppo_lstm/DrillString-v0_{k}" for k in range(1, 4)}

@@ -20,7 +20,7 @@
   - - hyperparams
     - null
   - - log_folder
-    - logs_conv/downhole
+    - logs_sacdh/s3/downhole
   - - log_interval
     - -1
   - - max_total_trials
@@ -34,7 +34,7 @@
   - - n_startup_trials
     - 10
   - - n_timesteps
-    - 20000
+    - 40000
   - - n_trials
     - 500
   - - no_optim_plots
