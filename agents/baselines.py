@@ -104,7 +104,7 @@ TUNED_SETTINGS: dict[str, dict[str, float]] = {
 }
 """Best settings found by ``python -m agents.baselines tune`` (:func:`tune` on :data:`TUNE_GRIDS`,
 default env keywords, paper-default physics, 180 s, dt 2.5 ms) on the first 32 validation
-scenarios (:data:`TUNE_SEED`, :data:`TUNE_SCENARIOS`; Dec 17, main after 8ced718; the search
+scenarios (:data:`TUNE_SEED`, :data:`TUNE_SCENARIOS`; Dec 17, main after 7f563f5; the search
 before it used training seeds 0-7). Its output (mean returns on seeds 1500000..1500031; the
 four kinds ran in two processes at once on the shared 2-core machine)::
 
