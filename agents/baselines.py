@@ -46,7 +46,8 @@ from .heuristics import ConstantSetpoints
 from .seeds import OOD_SEED, VALIDATION_SEED, seed_range
 
 __all__ = [
-    "BestConstantOracle", "TUNE_SEED", "TUNE_SCENARIOS", "TUNE_GRIDS", "TUNED_SETTINGS", "OOD_SEED", "OOD_LENGTH_M",
+    "BestConstantOracle", "TUNE_SEED", "TUNE_SCENARIOS", "TUNE_GRIDS", "TUNED_SETTINGS", "OOD_SEED", "OOD_SCENARIOS",
+    "OOD_LENGTH_M",
     "OOD_SPECIFIC_ENERGY_PA", "PARAMETER_BOUNDS", "constant_grid", "run_blocks", "best_constant_oracle", "tune", "tuned_specs",
     "edge_report", "settings_source", "ood_cases",
 ]
@@ -58,6 +59,8 @@ TUNE_SCENARIOS = 32
 """Validation scenarios per setting in :func:`tune` (the first of the 64 on which the leaderboard
 chooses each rig's best rule)."""
 
+OOD_SCENARIOS = 32
+"""Seeded scenarios per out-of-distribution set (:func:`ood_cases`) in the policy report."""
 OOD_LENGTH_M = (8000.0, 9000.0)
 """Length range of the long-string OOD scenarios, m (training: 1000-7000 m)."""
 OOD_SPECIFIC_ENERGY_PA = (100e6, 150e6)
@@ -302,7 +305,7 @@ def tuned_specs(settings: Mapping[str, Mapping[str, float]] | None = None) -> li
     return specs
 
 
-def ood_cases(n: int = 8, seed: int = OOD_SEED) -> dict[str, dict[str, Any]]:
+def ood_cases(n: int = OOD_SCENARIOS, seed: int = OOD_SEED) -> dict[str, dict[str, Any]]:
     """Out-of-distribution reset options: ``ood_long_<i>`` (length uniform in :data:`OOD_LENGTH_M`,
     the rest drawn as usual) and ``ood_hard_<i>`` (specific energy uniform in
     :data:`OOD_SPECIFIC_ENERGY_PA`, one rock: ``formation_changes=False``, since a change would

@@ -319,7 +319,7 @@ def run_policies(out: str, models: Sequence[str], episodes: int, seed: int, env_
     notes.append("`*_tuned` are the classical controllers (and the soft-speed constant setpoints) at their best setting by "
                  f"mean return on {bl.TUNE_SCENARIOS} validation scenarios (seeds {bl.TUNE_SEED}-{bl.TUNE_SEED + bl.TUNE_SCENARIOS - 1}, "
                  "never test seeds): agents/baselines.py TUNED_SETTINGS, reproduced by `python -m agents.baselines tune`.")
-    n_ood = 2 if quick else bl.TUNE_SCENARIOS
+    n_ood = 2 if quick else bl.OOD_SCENARIOS
     ood = bl.ood_cases(n_ood)
     ood_results = ev.compare(specs, env_kwargs, seed=bl.OOD_SEED, n_random=0, named=ood, progress=progress)
     for o, okw in oracles:
