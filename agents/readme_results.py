@@ -113,8 +113,8 @@ def block(paths: Sequence[str] = LEADERBOARDS, root: Path = ROOT) -> str:
              + ", ".join(links) + "). "
              f"{' / '.join(str(x) for x in sorted(n))} test scenarios per task; each rig's best rule chosen on "
              "validation scenarios only. The agents are the shipped runs in `models/` (`bash scripts/train_shipped.sh`; "
-             "sample budget: env steps trained, where their learning curves on validation scenarios flatten: "
-             "[docs/training.md](docs/training.md#learning-curves)). Returns per episode; intervals: seeded stratified bootstrap; "
+             "sample budget: env steps trained, chosen from their learning curves on validation scenarios, "
+             "not all of which flatten there: [docs/training.md](docs/training.md#the-shipped-runs)). Returns per episode; intervals: seeded stratified bootstrap; "
              "paired: the same test scenarios on the same rig; a verdict holds where the paired interval excludes 0. "
              "An oracle sees the scenario (the best constant setpoints for it): a bound, not a rival.", "",
              "| task | policy | kind | rig | sample budget | mean [95 % CI] | CVaR 10 % [95 % CI] | paired difference to "
