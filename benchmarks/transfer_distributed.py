@@ -37,7 +37,8 @@ MODELS = Path(__file__).resolve().parents[1] / "models"
 
 
 def sb3_specs() -> list[tuple[str, PolicySpec]]:
-    """(group, spec) of every shipped SB3 run (``models/<algo>/<env>_<seed>``), group = algorithm."""
+    """(group, spec) of every shipped SB3 run (``models/<algo>/<env>_<seed>``), group = algorithm and
+    observation mode, as the leaderboards name them (``ppo[surface]``)."""
     import torch
 
     from agents.sb3 import SB3Policy
@@ -46,7 +47,8 @@ def sb3_specs() -> list[tuple[str, PolicySpec]]:
     out = []
     for run in sorted(MODELS.glob("*/*_*"), key=lambda p: (p.parent.name, int(p.name.rsplit("_", 1)[1]))):
         pol = SB3Policy.load(run, name=f"{run.parent.name}_{run.name.rsplit('_', 1)[1]}")
-        out.append((run.parent.name, PolicySpec(pol, pol.env_kwargs)))
+        mode = pol.env_kwargs.get("observation_mode", "surface")
+        out.append((f"{run.parent.name}[{mode}]", PolicySpec(pol, pol.env_kwargs)))
     return out
 
 

@@ -199,7 +199,7 @@ def test_transfer_rows_are_the_committed_text(section: str) -> None:
             n_less += cells["stuck"].split("(")[1].startswith("-")
         else:
             assert f"- {m.group(1)} ({m.group(2)} runs): return {cells['return']}." in section
-    assert n_rules == 13 and len(names) == n_rules + 3  # the rules, then ppo, ppo_lstm and sac
+    assert n_rules == 13 and len(names) == n_rules + 5  # the rules, then ppo, ppo_lstm and sac per observation mode
     assert f"The rules stick less on the distributed string: {n_less} of {n_rules}" in section
     for pair in ("soft_speed_nominal - nominal", "soft_speed_max - higher_rpm_and_wob"):
         k = lines.index(pair)
