@@ -19,6 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from drill_env.io import write_text_atomic
+
 __all__ = ["group_name", "summary_rows", "markdown", "main"]
 
 _SEED = re.compile(r"_seed(\d+)$")
@@ -94,9 +96,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, OSError, KeyError) as e:
         print(f"curve_summary: error: {e}", file=sys.stderr)
         return 2
-    tmp = args.out.with_suffix(".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(args.out)
+    write_text_atomic(args.out, text)
     print(f"summary -> {args.out}")
     return 0
 

@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from drill_env.io import write_text_atomic
+
 __all__ = ["Checkpoint", "checkpoints", "evaluate_checkpoints", "rule_references", "markdown", "main"]
 
 _CKPT = re.compile(r"rl_model_(\d+)_steps\.zip$")
@@ -191,9 +193,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         for path, text in ((args.out, json.dumps(data, indent=1) + "\n"), (args.out.with_suffix(".md"), markdown(data))):
-            tmp = path.with_suffix(path.suffix + ".tmp")
-            tmp.write_text(text, encoding="utf-8")
-            tmp.replace(path)
+            write_text_atomic(path, text)
         print(f"learning curve -> {args.out} and {args.out.with_suffix('.md')}")
     return 0
 
