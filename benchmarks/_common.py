@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import multiprocessing as mp
 import os
 import sys
 import time
@@ -22,6 +23,28 @@ def best_of(fn: Callable[[], object], repeat: int = 3) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def _busy_loop() -> None:
+    """One core's worth of other work (never returns)."""
+    while True:
+        pass
+
+
+@contextlib.contextmanager
+def cores_busy(on: bool = True) -> Iterator[None]:
+    """While inside, one busy-loop process per core (``os.cpu_count()``), as on a machine where
+    training or another job runs; nothing when ``on`` is false. The processes end on exit."""
+    hogs = [mp.Process(target=_busy_loop, daemon=True) for _ in range(os.cpu_count() or 1)] if on else []
+    for h in hogs:
+        h.start()
+    try:
+        yield
+    finally:
+        for h in hogs:
+            h.terminate()
+        for h in hogs:
+            h.join()
 
 
 @contextlib.contextmanager

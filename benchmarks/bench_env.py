@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import multiprocessing as mp
 import os
 import sys
 import time
@@ -30,7 +29,7 @@ from collections.abc import Iterator
 import gymnasium as gym
 import numba
 import numpy as np
-from _common import recorded  # noqa: E402  (benchmarks/ is the script's folder)
+from _common import cores_busy, recorded  # noqa: E402  (benchmarks/ is the script's folder)
 from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
 
 import drill_env  # noqa: F401  (registers DrillString-v0)
@@ -104,21 +103,9 @@ def single_step_split(steps: int) -> tuple[float, float]:
     return spent[0] / steps * 1e6, (total - spent[0]) / steps * 1e6
 
 
-def _busy() -> None:
-    """A busy loop: one core's worth of other work."""
-    while True:
-        pass
-
-
 def main(args: argparse.Namespace) -> None:
-    hogs = [mp.Process(target=_busy, daemon=True) for _ in range(os.cpu_count() or 1)] if args.busy else []
-    for h in hogs:
-        h.start()
-    try:
+    with cores_busy(args.busy):
         measure(args)
-    finally:
-        for h in hogs:
-            h.terminate()
 
 
 def measure(args: argparse.Namespace) -> None:

@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing as mp
 import os
 import subprocess
 import sys
 import time
+
+from _common import cores_busy  # noqa: E402  (benchmarks/ is the script's folder)
 
 SETTINGS: dict[str, dict[str, str]] = {
     "default": {"DRILL_TORCH_THREADS": "1"},
@@ -32,11 +33,6 @@ SETTINGS: dict[str, dict[str, str]] = {
     "library": {"DRILL_TORCH_THREADS": "0", "OMP_WAIT_POLICY": ""},
 }
 """Environment of each setting's interpreter (an empty value: the variable is removed)."""
-
-
-def _busy() -> None:
-    while True:
-        pass
 
 
 def child(steps: int) -> None:
@@ -74,17 +70,9 @@ def run_setting(name: str, steps: int, busy: bool) -> dict:
     env["BENCH_CONFIGURE"] = "1" if name == "default" else "0"
     env["PYTHONPATH"] = os.pathsep.join([os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                          env.get("PYTHONPATH", "")])
-    hogs = [mp.Process(target=_busy, daemon=True) for _ in range(os.cpu_count() or 1)] if busy else []
-    for h in hogs:
-        h.start()
-    try:
+    with cores_busy(busy):
         out = subprocess.run([sys.executable, os.path.abspath(__file__), "--child", "--steps", str(steps)],
                              env=env, capture_output=True, text=True, check=True)
-    finally:
-        for h in hogs:
-            h.terminate()
-        for h in hogs:
-            h.join()
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
