@@ -45,7 +45,7 @@ from drill_env.envs.config import EnvConfig
 from drill_env.envs.tasks import TaskSpec, get_task
 
 from .episodes import TERM_PREFIX, EpisodeResult, PolicySpec, compare, evaluate_policy, policy_kind, rig_of
-from .scoring import RuleSelection, return_intervals, return_matrix, select_strongest_rules
+from .scoring import CEILING_TEXT, RuleSelection, return_intervals, return_matrix, select_strongest_rules
 from .seeds import TEST_SEED, VALIDATION_SEED, check_seeds, seed_range
 from .stats import BOOTSTRAP_REPS, CONFIDENCE, CVAR_FRACTION, STATISTICS, Interval, paired_difference
 
@@ -333,8 +333,7 @@ def markdown(data: Mapping[str, Any]) -> str:
               f"{v['first_seed'] + v['n'] - 1}), never on the test scenarios: "
               + ", ".join(f"{rig}: `{r}`" for rig, r in data["best_rule"].items()) + ". Intervals: seeded stratified "
               f"bootstrap, {p['bootstrap']['reps']} replications, seed {p['bootstrap']['seed']}. Normalised score: 0 = the "
-              "rig's best rule, 1 = the rig's hindsight ceiling: per scenario, the best of its best-constant oracle and "
-              "its rules (it sees the scenario; the oracle rows are ORACLES too). Paired "
+              f"rig's best rule, 1 = {CEILING_TEXT} (it sees the scenario; the oracle rows are ORACLES too). Paired "
               "differences: per scenario, same scenarios, same rig. Sample budget: env steps a run was trained on (its run "
               "folder) or a rule was tuned on; wall clock: this evaluation's.", "",
               "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

@@ -24,7 +24,7 @@ import drill_env
 
 from . import policy_figures as figures
 from .episodes import METRICS, NAMED_CASES, EpisodeResult, PolicySpec, policy_kind, rig_of
-from .scoring import RuleSelection, best_non_oracle, return_intervals, summarize, verdict_sentences
+from .scoring import CEILING_TEXT, RuleSelection, best_non_oracle, return_intervals, summarize, verdict_sentences
 from .stats import STATISTICS
 
 __all__ = ["write_report", "subset_interval_section", "interval_table", "ci_json", "episodes_json"]
@@ -106,7 +106,7 @@ def _protocol_lines(ci: Mapping[str, Any], specs: Sequence[PolicySpec], selectio
             f"within them, over the runs of an agent. Pooled runs (training seeds): {pooled}; a rule is one run. "
             "CVaR 10 %: the mean of the worst tenth of the episodes. " + chosen + " Paired differences are per scenario, "
             "on the same scenarios and the same rig. Normalised score (mean return): 0 = the rig's strongest rule, "
-            "1 = the rig's hindsight ceiling (per scenario, the best of its best-constant oracle and its rules).", ""]
+            f"1 = {CEILING_TEXT}.", ""]
 
 
 def _pooled_means(results: Sequence[EpisodeResult], specs: Sequence[PolicySpec], prefix: str,

@@ -27,7 +27,7 @@ from .episodes import METRICS, EpisodeResult, PolicySpec, policy_kind, rig_of
 from .seeds import check_seeds
 
 __all__ = ["VALIDATION_SCENARIOS", "SELECTION_STATISTIC", "RuleSelection", "summarize", "return_matrix",
-           "select_strongest_rules", "hindsight_ceiling", "return_intervals", "verdict_sentences", "best_non_oracle"]
+           "select_strongest_rules", "CEILING_TEXT", "hindsight_ceiling", "return_intervals", "verdict_sentences", "best_non_oracle"]
 
 VALIDATION_SCENARIOS = 16
 """Validation scenarios (seeds :data:`agents.seeds.VALIDATION_SEED` + i) on which the strongest rule is chosen."""
@@ -148,6 +148,10 @@ def _oracles(aggs: Mapping[str, Mapping[str, Any]], kinds: Mapping[str, str], ri
         if kinds[g] == "oracle" and (rigs[g] not in out or aggs[g]["mean"].estimate > aggs[out[rigs[g]]]["mean"].estimate):
             out[rigs[g]] = g
     return out
+
+
+CEILING_TEXT = "the rig's hindsight ceiling: per scenario, the best of its best-constant oracle and its rules"
+"""What the normalised score's 1 is (:func:`hindsight_ceiling`), as the reports and leaderboards say it."""
 
 
 def hindsight_ceiling(mats: Mapping[str, np.ndarray], kinds: Mapping[str, str], rigs: Mapping[str, str],
