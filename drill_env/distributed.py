@@ -281,7 +281,7 @@ class DistributedSimulator:
 
     def check(self) -> None:
         """Raise :class:`SimulationError` if any scenario blew up."""
-        check_state(self.state, lambda b: f"distributed string, dt_s = {self.strings[b].dt_s:g})")
+        check_state(self.state, lambda b: f"distributed string, dt_s = {self.strings[b].dt_s:g}")
 
     def energies(self, b: int = 0) -> dict[str, float]:
         """Stored energies of scenario b, J (docs/model.md W14): ``pipe_torsion`` dt / (4 Z_t) sum(w+^2 + w-^2),

@@ -74,15 +74,15 @@ class SimulationError(RuntimeError):
 _ERRORS = {1: "the state became non-finite", 2: "runaway: |bit speed| > 1000 rad/s or |x| > 10 m"}
 
 
-def check_state(state: np.ndarray, context: Callable[[int], str]) -> None:
-    """Raise :class:`SimulationError` for the first scenario of a batch state whose error slot is set:
-    what went wrong (:data:`_ERRORS`), when, and ``context(b)`` (the step used; ends the message's
-    parenthesis)."""
+def check_state(state: np.ndarray, context: Callable[[int], str], hint: str = "") -> None:
+    """Raise :class:`SimulationError` for the first scenario ``b`` of a batch state whose error slot
+    is set: what went wrong (:data:`_ERRORS`), when, ``context(b)`` in parentheses (the step used),
+    then ``hint``."""
     err = state[:, S.ERR].astype(int)
     if np.any(err):
         b = int(np.flatnonzero(err)[0])
         raise SimulationError(f"scenario {b}: {_ERRORS.get(int(err[b]), 'unknown error')} at t = "
-                              f"{state[b, S.T]:.4f} s ({context(b)}")
+                              f"{state[b, S.T]:.4f} s ({context(b)}){hint}")
 
 
 def history_length() -> int:
@@ -406,7 +406,7 @@ class BatchSimulator:
 
     def check(self) -> None:
         """Raise :class:`SimulationError` if any scenario blew up."""
-        check_state(self.state, lambda b: f"dt_s = {self.dt_s:g}); try a smaller step")
+        check_state(self.state, lambda b: f"dt_s = {self.dt_s:g}", hint="; try a smaller step")
 
 
 @dataclass(frozen=True)
