@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from drill_env import dynamics
 from drill_env.dynamics import MapConfig, stability_map
 from drill_env.params import DEVIATED_WELL, FIELD_RESPONSE, RPM, UNCERTAIN_SPREAD, ModelParams, uncertain_defaults
 
@@ -26,10 +27,10 @@ RPMS = (20, 40, 60, 80, 120, 160, 200)
 DURATION_S = 300.0
 
 
-def critical_rpm(stuck: list[list[float]], j: int) -> float | None:
-    """Lowest grid speed (rpm) from which the bit never sticks at any higher grid speed (WOB column j)."""
-    ok = [k for k in range(len(RPMS)) if all(stuck[m][j] == 0.0 for m in range(k, len(RPMS)))]
-    return RPMS[ok[0]] if ok else None
+def critical_rpm(stuck: list[list[float]], j: int) -> int | None:
+    """:func:`drill_env.dynamics.critical_rpm` on this grid's speeds :data:`RPMS` (WOB column j), as an int."""
+    r = dynamics.critical_rpm(stuck, RPMS, j)
+    return None if r is None else int(r)
 
 
 def one_map(fields: dict[str, float], lengths: tuple[float, ...]) -> tuple[list[str], dict[str, bool]]:
@@ -44,11 +45,7 @@ def one_map(fields: dict[str, float], lengths: tuple[float, ...]) -> tuple[list[
             crit[(L, w)] = None if cr is None or cs is None else max(cr, cs)
             cells = " ".join(f"{r}:{mp['stuck_rest'][k][j]:.2f}/{mp['stuck_steady'][k][j]:.2f}" for k, r in enumerate(RPMS))
             rows.append(f"  {L:6.0f} m {w / 1e3:3.0f} kN  critical rpm rest {cr}, kicked {cs}   stuck rest/kicked: {cells}")
-    exists = all(c is not None for c in crit.values())
-    rises = exists and all(crit[(L, WOBS_N[i])] <= crit[(L, WOBS_N[i + 1])] for L in lengths for i in range(len(WOBS_N) - 1))
-    no_fall = exists and all(crit[(lengths[i], w)] <= crit[(lengths[i + 1], w)] for w in WOBS_N for i in range(len(lengths) - 1))
-    checks = {"critical speed <= 200 rpm everywhere": exists, "rises with WOB": rises, "does not fall with length": no_fall}
-    return rows, checks
+    return rows, dynamics.critical_speed_targets(crit, lengths, WOBS_N)["checks"]
 
 
 def main() -> None:

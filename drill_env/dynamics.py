@@ -27,7 +27,8 @@ from .params import RPM, UNCERTAIN_PARAMETERS, UNCERTAIN_SPREAD, ModelParams, Op
 from .schema import ST
 from .simulator import BatchSimulator, Trajectory, steady_state
 
-__all__ = ["MapConfig", "map_config", "MAP_DURATION_S", "MAP_LENGTHS_M", "MAP_RPMS", "stability_map", "vibration_cost", "sensitivity", "SENSITIVITY_PARAMETERS",
+__all__ = ["MapConfig", "map_config", "MAP_DURATION_S", "MAP_LENGTHS_M", "MAP_RPMS", "stability_map", "critical_rpm",
+           "critical_speed_targets", "vibration_cost", "sensitivity", "SENSITIVITY_PARAMETERS",
            "CONCLUSIONS", "KICK_RAD"]
 
 KICK_RAD = 1e-3
@@ -151,6 +152,36 @@ def stability_map(cfg: MapConfig, fields: Mapping[str, Any] | None = None) -> di
     return {"lengths_m": list(cfg.lengths_m), "speeds_rad_s": list(cfg.speeds_rad_s), "wobs_n": list(cfg.wobs_n),
             "duration_s": cfg.duration_s, "kick_rad": KICK_RAD, "maps": maps, "agreement": agree,
             "string_model": params[0].string.string_model}
+
+
+def critical_rpm(stuck: Sequence[Sequence[float]], rpms: Sequence[float], j: int) -> float | None:
+    """Lowest grid speed (rpm) from which the bit never sticks at any higher grid speed, on a
+    stability map's stuck fractions ``stuck[speed][wob]`` (WOB column j); None where it sticks at
+    the top speed."""
+    ok = [k for k in range(len(rpms)) if all(stuck[m][j] == 0.0 for m in range(k, len(rpms)))]
+    return float(rpms[ok[0]]) if ok else None
+
+
+def critical_speed_targets(crit: Mapping[tuple[float, float], float | None], lengths: Sequence[float],
+                           wobs: Sequence[float]) -> dict[str, Any]:
+    """Issue 14's critical-speed targets on a (length, WOB) -> critical rpm grid (None: it sticks at
+    the top speed): ``wob_falls`` and ``length_falls``, the neighbouring grid points where the critical
+    speed falls with WOB and with length, and ``checks``: a critical speed everywhere, rising (not
+    falling) with WOB, not falling with length."""
+    wob_falls = [{"length_m": L, "wob_low_n": wobs[i], "wob_high_n": wobs[i + 1], "rpm_low": crit[(L, wobs[i])],
+                  "rpm_high": crit[(L, wobs[i + 1])]}
+                 for L in lengths for i in range(len(wobs) - 1)
+                 if None not in (crit[(L, wobs[i])], crit[(L, wobs[i + 1])])
+                 and crit[(L, wobs[i])] > crit[(L, wobs[i + 1])]]  # type: ignore[operator]
+    len_falls = [{"wob_n": w, "length_short_m": lengths[i], "length_long_m": lengths[i + 1],
+                  "rpm_short": crit[(lengths[i], w)], "rpm_long": crit[(lengths[i + 1], w)]}
+                 for w in wobs for i in range(len(lengths) - 1)
+                 if None not in (crit[(lengths[i], w)], crit[(lengths[i + 1], w)])
+                 and crit[(lengths[i], w)] > crit[(lengths[i + 1], w)]]  # type: ignore[operator]
+    exists = all(c is not None for c in crit.values())
+    return {"wob_falls": wob_falls, "length_falls": len_falls,
+            "checks": {"critical speed <= 200 rpm everywhere": exists, "rises with WOB": exists and not wob_falls,
+                       "does not fall with length": exists and not len_falls}}
 
 
 COST_CASES: tuple[tuple[float, float, float], ...] = (

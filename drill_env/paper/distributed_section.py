@@ -12,9 +12,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from ..dynamics import critical_rpm
 from ..params import RPM
 from . import dynamics_sections  # noqa: F401  (registers the lumped map's sections first: this one follows them)
-from .distributed_study import critical_rpm
 from .render import ReportSection, register_section
 
 __all__ = ["distributed_section", "paired_rows", "map_lines", "field_lines", "doc_lines", "transfer_lines", "TRANSFER_COLUMNS"]

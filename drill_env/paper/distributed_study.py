@@ -29,7 +29,7 @@ from ..simulator import simulate
 from .studies import StudyConfig, register_study
 
 __all__ = ["BENCHMARKS", "MAP_JSON", "FIELD_JSON", "TRANSFER_OUT", "LIVE_CONFIG", "FIELD_LENGTHS_M", "FIELD_WOBS_N", "FIELD_RPMS",
-           "FIELD_DURATION_S", "DOC_CASES", "LIVE_QUICK_DURATION_S", "critical_rpm", "field_targets", "depth_of_cut", "paired_maps", "live_check",
+           "FIELD_DURATION_S", "DOC_CASES", "LIVE_QUICK_DURATION_S", "field_targets", "depth_of_cut", "paired_maps", "live_check",
            "full_study", "field_study", "load_committed", "read_transfer", "distributed_study"]
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
@@ -61,29 +61,6 @@ DOC_DURATION_S = 120.0
 """Run length of the depth-of-cut check, s."""
 
 
-def critical_rpm(stuck: Sequence[Sequence[float]], rpms: Sequence[float], j: int) -> float | None:
-    """Lowest grid speed (rpm) from which the bit never sticks at any higher grid speed (WOB column j);
-    None where it sticks at the top speed."""
-    ok = [k for k in range(len(rpms)) if all(stuck[m][j] == 0.0 for m in range(k, len(rpms)))]
-    return float(rpms[ok[0]]) if ok else None
-
-
-def _violations(crit: dict[tuple[float, float], float | None], lengths: Sequence[float],
-                wobs: Sequence[float]) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """The pairs of neighbouring grid points where the critical speed falls with WOB, and with length."""
-    wob_falls = [{"length_m": L, "wob_low_n": wobs[i], "wob_high_n": wobs[i + 1], "rpm_low": crit[(L, wobs[i])],
-                  "rpm_high": crit[(L, wobs[i + 1])]}
-                 for L in lengths for i in range(len(wobs) - 1)
-                 if None not in (crit[(L, wobs[i])], crit[(L, wobs[i + 1])])
-                 and crit[(L, wobs[i])] > crit[(L, wobs[i + 1])]]  # type: ignore[operator]
-    len_falls = [{"wob_n": w, "length_short_m": lengths[i], "length_long_m": lengths[i + 1],
-                  "rpm_short": crit[(lengths[i], w)], "rpm_long": crit[(lengths[i + 1], w)]}
-                 for w in wobs for i in range(len(lengths) - 1)
-                 if None not in (crit[(lengths[i], w)], crit[(lengths[i + 1], w)])
-                 and crit[(lengths[i], w)] > crit[(lengths[i + 1], w)]]  # type: ignore[operator]
-    return wob_falls, len_falls
-
-
 def field_targets(string_model: str, lengths_m: Sequence[float] = FIELD_LENGTHS_M, wobs_n: Sequence[float] = FIELD_WOBS_N,
                   rpms: Sequence[float] = FIELD_RPMS, duration_s: float = FIELD_DURATION_S) -> dict[str, Any]:
     """Issue 14's critical-speed targets under the field-response law (``params.FIELD_RESPONSE``) on one
@@ -97,17 +74,13 @@ def field_targets(string_model: str, lengths_m: Sequence[float] = FIELD_LENGTHS_
     for mp in m["maps"]:
         L = mp["length_m"]
         for j, w in enumerate(wobs_n):
-            cr, cs = critical_rpm(mp["stuck_rest"], rpms, j), critical_rpm(mp["stuck_steady"], rpms, j)
+            cr, cs = D.critical_rpm(mp["stuck_rest"], rpms, j), D.critical_rpm(mp["stuck_steady"], rpms, j)
             crit[(L, w)] = None if cr is None or cs is None else max(cr, cs)
             points.append({"length_m": L, "wob_n": w, "rest_rpm": cr, "kicked_rpm": cs, "critical_rpm": crit[(L, w)],
                            "stuck_rest": [mp["stuck_rest"][k][j] for k in range(len(rpms))],
                            "stuck_steady": [mp["stuck_steady"][k][j] for k in range(len(rpms))]})
-    wob_falls, len_falls = _violations(crit, lengths_m, wobs_n)
-    exists = all(c is not None for c in crit.values())
     return {"string_model": string_model, "lengths_m": list(lengths_m), "wobs_n": list(wobs_n), "rpms": list(rpms),
-            "duration_s": duration_s, "points": points, "wob_falls": wob_falls, "length_falls": len_falls,
-            "checks": {"critical speed <= 200 rpm everywhere": exists, "rises with WOB": exists and not wob_falls,
-                       "does not fall with length": exists and not len_falls}}
+            "duration_s": duration_s, "points": points, **D.critical_speed_targets(crit, lengths_m, wobs_n)}
 
 
 def depth_of_cut(string_model: str, cases: Sequence[tuple[float, float, float]] = DOC_CASES,
