@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 from _common import recorded  # noqa: E402  (benchmarks/ is the script's folder)
 
+from drill_env.io import write_text_atomic
 from drill_env.paper import distributed_study as DS
 
 
@@ -29,9 +30,7 @@ def run_all() -> dict:
     out["wall_s"] = time.perf_counter() - t0
     out["written"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     out = json.loads(json.dumps(DS._sanitize(out)))
-    tmp = DS.FIELD_JSON.with_suffix(".tmp")
-    tmp.write_text(json.dumps(out, indent=1) + "\n")
-    tmp.replace(DS.FIELD_JSON)
+    write_text_atomic(DS.FIELD_JSON, json.dumps(out, indent=1) + "\n")
     return out
 
 

@@ -20,15 +20,14 @@ from collections.abc import Sequence
 from _common import recorded  # noqa: E402  (benchmarks/ is the script's folder)
 
 from drill_env import dynamics as D
+from drill_env.io import write_text_atomic
 from drill_env.paper import distributed_study as DS
 
 
 def _write(full: dict) -> None:
     """Write the JSON atomically (after every stage, so that a stopped run keeps what it finished)."""
     full["written"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    tmp = DS.MAP_JSON.with_suffix(".tmp")
-    tmp.write_text(json.dumps(DS._sanitize(full), indent=1) + "\n")
-    tmp.replace(DS.MAP_JSON)
+    write_text_atomic(DS.MAP_JSON, json.dumps(DS._sanitize(full), indent=1) + "\n")
 
 
 def run_all() -> dict:
