@@ -78,3 +78,24 @@ def test_the_section_names_the_boundaries_by_branch():
     assert "| 4000 m | 20 kN | 10 | 90 | 40 | 90 |" in md
     assert "| 4000 m | 60 kN | 100 | >200 | 35 | >200 |" in md
     assert "| 4000 m | 5 kN | - | no cutting" in md
+
+
+def test_critical_rpm_and_the_critical_speed_targets_on_a_hand_made_grid():
+    from drill_env.dynamics import critical_rpm, critical_speed_targets
+
+    rpms = (20, 40, 60)
+    stuck = [[0.2, 0.0], [0.0, 0.1], [0.0, 0.0]]  # [speed][wob]: stuck at 20 rpm (WOB 0), to 40 rpm (WOB 1)
+    assert critical_rpm(stuck, rpms, 0) == 40.0 and critical_rpm(stuck, rpms, 1) == 60.0
+    assert critical_rpm([[0.0], [0.1], [0.0]], rpms, 0) == 60.0  # a stick above a smooth speed counts
+    assert critical_rpm([[0.0], [0.0], [0.1]], rpms, 0) is None  # stuck at the top speed
+    L, W = (1000.0, 2000.0), (10e3, 20e3)
+    flat = {(a, b): 40.0 for a in L for b in W}
+    t = critical_speed_targets(flat, L, W)  # equal neighbours: no fall
+    assert t["wob_falls"] == [] and t["length_falls"] == [] and all(t["checks"].values())
+    t = critical_speed_targets({**flat, (1000.0, 20e3): 20.0, (2000.0, 10e3): 20.0}, L, W)
+    assert [(f["length_m"], f["rpm_low"], f["rpm_high"]) for f in t["wob_falls"]] == [(1000.0, 40.0, 20.0)]
+    assert [(f["wob_n"], f["rpm_short"], f["rpm_long"]) for f in t["length_falls"]] == [(10e3, 40.0, 20.0)]
+    assert t["checks"] == {"critical speed <= 200 rpm everywhere": True, "rises with WOB": False,
+                           "does not fall with length": False}
+    t = critical_speed_targets({**flat, (2000.0, 20e3): None}, L, W)  # no critical speed: every check fails
+    assert t["wob_falls"] == [] and not any(t["checks"].values())
